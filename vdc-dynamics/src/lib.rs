@@ -1,0 +1,1 @@
+//! Rigid-body dynamics and control in VDC form.

@@ -1,0 +1,1 @@
+//! URDF loading, spatial algebra and the virtual decomposition.
