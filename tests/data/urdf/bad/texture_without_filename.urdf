@@ -1,0 +1,8 @@
+<?xml version="1.0"?>
+<!-- VALID: a material with an empty <texture/> (no filename attribute), as in the iCub description; must load -->
+<robot name="r">
+  <material name="x"><texture/></material>
+  <link name="base"><inertial><origin xyz="0.1 0 0"/><mass value="1"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial><visual><geometry><box size="0.1 0.1 0.1"/></geometry><material name="x"/></visual></link>
+  <link name="a"><inertial><origin xyz="0.1 0 0"/><mass value="1"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial></link>
+  <joint name="j1" type="revolute"><parent link="base"/><child link="a"/><origin xyz="0.2 0 0"/><axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="10" velocity="1"/></joint>
+</robot>
