@@ -1,1 +1,38 @@
-//! URDF loading, spatial algebra and the virtual decomposition.
+//! URDF loading and validation, 6-D spatial algebra and U-matrices, the virtual decomposition graph, and
+//! the kinematic passes of Virtual Decomposition Control (VDC).
+//!
+//! A URDF (or a [`RobotDescription`] built in code) is validated and compiled into an immutable [`Model`]:
+//! rigid bodies after merging fixed joints, movable joints, and every link frame, in a deterministic
+//! depth-first order. [`Decomposition`] views the model as VDC does — object and joint subsystems joined by
+//! cutting points directed from driving to driven — and exports it as text, JSON or Graphviz DOT.
+//! [`kinematics`] propagates velocities from the base to the tips and [`propagation`] carries forces back.
+//!
+//! ```
+//! let urdf = r#"<robot name="pendulum">
+//!   <link name="base"/>
+//!   <link name="rod"><inertial><origin xyz="0.5 0 0"/><mass value="1"/>
+//!     <inertia ixx="0.001" ixy="0" ixz="0" iyy="0.08" iyz="0" izz="0.08"/></inertial></link>
+//!   <joint name="hinge" type="continuous"><parent link="base"/><child link="rod"/><axis xyz="0 0 1"/></joint>
+//! </robot>"#;
+//! let model = vdc_graph::Model::from_urdf_str(urdf, "<string>").unwrap();
+//! assert_eq!(model.dof(), 1);
+//! let decomposition = vdc_graph::Decomposition::new(&model);
+//! assert_eq!(decomposition.arms().len(), 1);
+//! ```
+
+pub mod decomposition;
+pub mod description;
+pub mod error;
+pub mod kinematics;
+pub mod model;
+pub mod propagation;
+pub mod spatial;
+pub mod urdf;
+
+pub use decomposition::{Arm, Cut, CutSide, Decomposition, NamedTransform, Subsystem};
+pub use description::{
+    Inertial, JointDescription, JointKind, JointLimits, LinkDescription, RobotDescription,
+};
+pub use error::{GraphError, Warning};
+pub use model::{Body, Joint, LinkFrame, Model};
+pub use spatial::{SpatialVector, Transform};

@@ -1,0 +1,230 @@
+//! Conformance against an independent oracle: every reference file in `tests/data/reference/` (computed
+//! by Pinocchio; see `tests/data/PROVENANCE.md`) is checked, sample by sample and joint by name, for
+//! inverse dynamics with and without gravity, the mass matrix, forward dynamics with and without armature,
+//! and the world pose of every link frame.
+
+use std::path::{Path, PathBuf};
+
+use serde_json::Value;
+use vdc::dynamics::{
+    Actuator, DynamicsWorkspace, Robot, forward_dynamics, inverse_dynamics, mass_matrix,
+};
+use vdc::graph::kinematics::{link_world_poses, update_placements, update_world_poses};
+use vdc::graph::{Model, Transform};
+
+/// |error| ≤ TOLERANCE · (1 + |value|).
+const TOLERANCE: f64 = 1e-9;
+
+fn reference_dir() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/reference")
+}
+
+struct Reference {
+    file: String,
+    data: Value,
+    model: Model,
+    /// Pinocchio's joint name for each of our joint indices, in our order.
+    names: Vec<String>,
+}
+
+fn fixed_base_references() -> Vec<Reference> {
+    let mut out = Vec::new();
+    let mut entries: Vec<_> = std::fs::read_dir(reference_dir())
+        .expect("reference directory")
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "json"))
+        .collect();
+    entries.sort();
+    for path in entries {
+        // Python's JSON writer spells undefined results (a singular forward dynamics) as NaN.
+        let text = std::fs::read_to_string(&path)
+            .unwrap()
+            .replace("NaN", "null");
+        let data: Value = serde_json::from_str(&text).unwrap();
+        if data["base"] != "fixed" {
+            continue;
+        }
+        let urdf = reference_dir().join(data["urdf"].as_str().unwrap());
+        let model = Model::from_urdf_file(&urdf).unwrap_or_else(|e| panic!("{e}"));
+        let names = model.joint_names().map(str::to_string).collect();
+        out.push(Reference {
+            file: path.file_name().unwrap().to_string_lossy().into_owned(),
+            data,
+            model,
+            names,
+        });
+    }
+    assert!(
+        out.len() >= 7,
+        "expected the reference set, found {}",
+        out.len()
+    );
+    out
+}
+
+fn by_name(map: &Value, names: &[String]) -> Vec<f64> {
+    let obj = map.as_object().expect("a joint-keyed object");
+    assert_eq!(obj.len(), names.len(), "joint sets differ");
+    names
+        .iter()
+        .map(|n| match &obj[n] {
+            Value::Null => f64::NAN,
+            v => v
+                .as_f64()
+                .unwrap_or_else(|| panic!("joint {n}: not a number")),
+        })
+        .collect()
+}
+
+fn assert_close(what: &str, ours: f64, theirs: f64) {
+    let err = (ours - theirs).abs();
+    assert!(
+        err <= TOLERANCE * (1.0 + theirs.abs()),
+        "{what}: ours {ours:.15e}, reference {theirs:.15e}, error {err:.3e}"
+    );
+}
+
+#[test]
+fn inverse_dynamics_matches_reference() {
+    for r in fixed_base_references() {
+        let robot = Robot::new(r.model.clone())
+            .with_gravity([0.0, 0.0, -9.81])
+            .unwrap();
+        let weightless = Robot::new(r.model.clone()).with_gravity([0.0; 3]).unwrap();
+        let mut ws = DynamicsWorkspace::new(&robot);
+        let mut tau = vec![0.0; robot.dof()];
+        for (s, sample) in r.data["samples"].as_array().unwrap().iter().enumerate() {
+            let q = by_name(&sample["q"], &r.names);
+            let v = by_name(&sample["v"], &r.names);
+            let a = by_name(&sample["a"], &r.names);
+            for (robot, key) in [(&robot, "tau"), (&weightless, "tau0")] {
+                inverse_dynamics(robot, &mut ws, &q, &v, &a, &mut tau).unwrap();
+                let expected = by_name(&sample[key], &r.names);
+                for (j, name) in r.names.iter().enumerate() {
+                    assert_close(
+                        &format!("{} sample {s} {key}[{name}]", r.file),
+                        tau[j],
+                        expected[j],
+                    );
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn mass_matrix_matches_reference() {
+    for r in fixed_base_references() {
+        let robot = Robot::new(r.model.clone());
+        let order: Vec<String> = r.data["dof_names"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|n| n.as_str().unwrap().to_string())
+            .collect();
+        let ours_of: Vec<usize> = order
+            .iter()
+            .map(|n| r.model.joint_index(n).unwrap())
+            .collect();
+        for (s, sample) in r.data["samples"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .enumerate()
+            .take(5)
+        {
+            let q = by_name(&sample["q"], &r.names);
+            let m = mass_matrix(&robot, &q).unwrap();
+            let reference = sample["M"].as_array().unwrap();
+            for (i, row) in reference.iter().enumerate() {
+                for (k, value) in row.as_array().unwrap().iter().enumerate() {
+                    assert_close(
+                        &format!("{} sample {s} M[{}, {}]", r.file, order[i], order[k]),
+                        m[(ours_of[i], ours_of[k])],
+                        value.as_f64().unwrap(),
+                    );
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn forward_dynamics_matches_reference() {
+    for r in fixed_base_references() {
+        let armature = r.data["armature_for_ddq"].as_array().unwrap()[0]
+            .as_f64()
+            .unwrap();
+        let with = Robot::new(r.model.clone())
+            .with_gravity([0.0; 3])
+            .unwrap()
+            .with_actuators(Actuator::with_armature(armature))
+            .unwrap();
+        let without = Robot::new(r.model.clone()).with_gravity([0.0; 3]).unwrap();
+        let mut ws = DynamicsWorkspace::new(&with);
+        let mut qdd = vec![0.0; with.dof()];
+        for (s, sample) in r.data["samples"].as_array().unwrap().iter().enumerate() {
+            let q = by_name(&sample["q"], &r.names);
+            let v = by_name(&sample["v"], &r.names);
+            let tau = by_name(&sample["tau_in"], &r.names);
+            for (robot, key) in [(&with, "ddq"), (&without, "ddq_no_armature")] {
+                let result = forward_dynamics(robot, &mut ws, &q, &v, &tau, &mut qdd);
+                let expected = by_name(&sample[key], &r.names);
+                if expected.iter().any(|x| x.is_nan()) {
+                    // The reference is undefined (massless leaf without armature): we must refuse too.
+                    assert!(
+                        result.is_err(),
+                        "{} sample {s} {key}: expected a singular-inertia error",
+                        r.file
+                    );
+                    continue;
+                }
+                result.unwrap();
+                for (j, name) in r.names.iter().enumerate() {
+                    assert_close(
+                        &format!("{} sample {s} {key}[{name}]", r.file),
+                        qdd[j],
+                        expected[j],
+                    );
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn link_poses_match_reference() {
+    for r in fixed_base_references() {
+        let model = &r.model;
+        let nb = model.bodies().len();
+        let mut placements = vec![Transform::identity(); nb];
+        let mut world = vec![Transform::identity(); nb];
+        let mut links = vec![Transform::identity(); model.frames().len()];
+        for (s, sample) in r.data["samples"].as_array().unwrap().iter().enumerate() {
+            let q = by_name(&sample["q"], &r.names);
+            update_placements(model, &q, &mut placements);
+            update_world_poses(model, &placements, &Transform::identity(), &mut world);
+            link_world_poses(model, &world, &mut links);
+            let frames = sample["frames"].as_object().unwrap();
+            assert_eq!(frames.len(), model.frames().len(), "{}: link count", r.file);
+            for (name, pose) in frames {
+                let ours = &links[model.frame_index(name).unwrap()];
+                for i in 0..3 {
+                    let what = format!("{} sample {s} link {name}", r.file);
+                    assert_close(
+                        &format!("{what} p[{i}]"),
+                        ours.translation[i],
+                        pose["p"][i].as_f64().unwrap(),
+                    );
+                    for k in 0..3 {
+                        assert_close(
+                            &format!("{what} R[{i}][{k}]"),
+                            ours.rotation[(i, k)],
+                            pose["R"][i][k].as_f64().unwrap(),
+                        );
+                    }
+                }
+            }
+        }
+    }
+}

@@ -1,0 +1,106 @@
+//! Joint (actuator) dynamics, paper eq. 10: `I_m q̈ + f(q̇) = τ - τ_a`, with rotor inertia `I_m` reflected
+//! to the joint and friction `f(q̇) = k_c σ(q̇) + b q̇` (Coulomb and viscous).
+//!
+//! The Coulomb law `σ` is either exact (`sign`) or smoothed, `tanh(q̇ / ε)`: the plant simulator uses the
+//! smooth form so that fixed-step integration stays accurate; both are non-decreasing in `q̇`, which is all
+//! the stability argument needs (theory note §6).
+
+/// Rotor inertia and friction of one joint's actuator.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Actuator {
+    /// Rotor inertia reflected to the joint (kg·m², or kg for a prismatic joint): the armature.
+    pub rotor_inertia: f64,
+    /// Coulomb friction level `k_c` (N·m or N).
+    pub coulomb: f64,
+    /// Viscous friction `b` (N·m·s/rad or N·s/m).
+    pub viscous: f64,
+    /// Velocity scale `ε` of the smoothed Coulomb law (rad/s or m/s); 0 means the exact `sign`.
+    pub coulomb_smoothing: f64,
+}
+
+impl Default for Actuator {
+    fn default() -> Self {
+        Self::ideal()
+    }
+}
+
+impl Actuator {
+    /// No rotor inertia, no friction.
+    pub const fn ideal() -> Self {
+        Self {
+            rotor_inertia: 0.0,
+            coulomb: 0.0,
+            viscous: 0.0,
+            coulomb_smoothing: 0.0,
+        }
+    }
+
+    /// Only a rotor inertia (armature).
+    pub const fn with_armature(rotor_inertia: f64) -> Self {
+        Self {
+            rotor_inertia,
+            ..Self::ideal()
+        }
+    }
+
+    /// The Coulomb shape `σ(q̇)`: `sign(q̇)` (0 at rest), or `tanh(q̇/ε)`.
+    #[inline]
+    pub fn coulomb_shape(&self, qd: f64) -> f64 {
+        coulomb_shape(qd, self.coulomb_smoothing)
+    }
+
+    /// Friction torque `k_c σ(q̇) + b q̇`.
+    #[inline]
+    pub fn friction(&self, qd: f64) -> f64 {
+        self.coulomb * self.coulomb_shape(qd) + self.viscous * qd
+    }
+
+    /// True when every field is finite and non-negative.
+    pub fn is_valid(&self) -> bool {
+        [
+            self.rotor_inertia,
+            self.coulomb,
+            self.viscous,
+            self.coulomb_smoothing,
+        ]
+        .iter()
+        .all(|x| x.is_finite() && *x >= 0.0)
+    }
+}
+
+/// `sign(x)` (0 at 0) when `smoothing` is 0, else `tanh(x / smoothing)`.
+#[inline]
+pub fn coulomb_shape(x: f64, smoothing: f64) -> f64 {
+    if smoothing > 0.0 {
+        (x / smoothing).tanh()
+    } else if x > 0.0 {
+        1.0
+    } else if x < 0.0 {
+        -1.0
+    } else {
+        0.0
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn friction_is_non_decreasing() {
+        let a = Actuator {
+            rotor_inertia: 2.0,
+            coulomb: 0.4,
+            viscous: 0.1,
+            coulomb_smoothing: 0.01,
+        };
+        let mut last = f64::NEG_INFINITY;
+        for i in -100..=100 {
+            let f = a.friction(i as f64 * 0.003);
+            assert!(f >= last);
+            last = f;
+        }
+        assert_eq!(coulomb_shape(0.0, 0.0), 0.0);
+        assert_eq!(coulomb_shape(-2.0, 0.0), -1.0);
+    }
+}

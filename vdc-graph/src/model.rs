@@ -1,0 +1,380 @@
+//! The compiled, immutable model: flat arrays in depth-first order, built once from a description.
+//!
+//! Bodies are the rigid bodies left after merging every fixed joint into its parent; body 0 is the root,
+//! fixed to the world. Each other body `b` is driven by exactly one movable joint, `b - 1`, so joint
+//! coordinates, joints and non-root bodies share one order: depth-first from the root, children in the
+//! order of the description. Every numeric pass is a forward loop over this order or a backward loop over
+//! its reverse, never a recursion, so deep trees cannot overflow the stack.
+
+use std::collections::HashMap;
+use std::path::Path;
+
+use nalgebra::Vector3;
+
+use crate::description::{Inertial, JointKind, JointLimits, RobotDescription};
+use crate::error::{GraphError, Warning};
+use crate::spatial::{SpatialVector, Transform};
+use crate::urdf;
+
+/// One rigid body of the model (one VDC object subsystem).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Body {
+    /// The link whose frame is the body frame {B}.
+    pub name: String,
+    /// Parent body (`None` for the root).
+    pub parent: Option<usize>,
+    /// Child bodies, in description order.
+    pub children: Vec<usize>,
+    /// Inertial data of every link merged into this body, in the body frame.
+    pub inertial: Inertial,
+    /// Indices into [`Model::frames`] of the links merged into this body (the body's own link first).
+    pub links: Vec<usize>,
+}
+
+/// One movable joint (one VDC joint subsystem).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Joint {
+    /// The joint's name in the description.
+    pub name: String,
+    /// Revolute, continuous or prismatic.
+    pub kind: JointKind,
+    /// Unit axis in the joint frame.
+    pub axis: Vector3<f64>,
+    /// The body carrying the joint's driven cut {T}.
+    pub parent_body: usize,
+    /// The body it drives (its frame is the joint's driving cut {B}).
+    pub child_body: usize,
+    /// Placement of {T} in the parent body frame, `^{B_p}T_{T}` (constant).
+    pub placement: Transform,
+    /// Motion subspace `S` in {B}: `[0; axis]` (revolute) or `[axis; 0]` (prismatic).
+    pub motion_subspace: SpatialVector,
+    /// Limits, if given.
+    pub limits: Option<JointLimits>,
+    /// The joint this one mimics in the description (it stays an independent coordinate).
+    pub mimic: Option<String>,
+}
+
+impl Joint {
+    /// True for prismatic joints.
+    pub fn is_prismatic(&self) -> bool {
+        self.kind == JointKind::Prismatic
+    }
+
+    /// `^{T}T_{B}(q)`: the motion of the joint at coordinate `q`.
+    #[inline]
+    pub fn motion(&self, q: f64) -> Transform {
+        if self.is_prismatic() {
+            Transform::translation(self.axis * q)
+        } else {
+            Transform::rotation_about(&self.axis, q)
+        }
+    }
+
+    /// `^{B_p}T_{B}(q)`: placement of the driven body's frame in its parent body's frame.
+    #[inline]
+    pub fn placement_at(&self, q: f64) -> Transform {
+        if self.is_prismatic() {
+            let mut t = self.placement;
+            t.translation += self.placement.rotation * (self.axis * q);
+            t
+        } else {
+            Transform::new(
+                self.placement.rotation * Transform::rotation_about(&self.axis, q).rotation,
+                self.placement.translation,
+            )
+        }
+    }
+}
+
+/// Where a link's frame sits: on which body, and where on it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LinkFrame {
+    /// The link's name.
+    pub name: String,
+    /// The body the link belongs to.
+    pub body: usize,
+    /// `^{B}T_{link}`: placement of the link frame in the body frame (identity for a body's own link).
+    pub placement: Transform,
+    /// The fixed joint that merged this link into its body (`None` for a body's own link).
+    pub fixed_joint: Option<String>,
+}
+
+/// The compiled robot: topology, geometry and inertia in flat arrays.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Model {
+    name: String,
+    source: String,
+    bodies: Vec<Body>,
+    joints: Vec<Joint>,
+    frames: Vec<LinkFrame>,
+    joint_lookup: HashMap<String, usize>,
+    link_lookup: HashMap<String, usize>,
+    warnings: Vec<Warning>,
+}
+
+impl Model {
+    /// Reads, validates and compiles a URDF file.
+    pub fn from_urdf_file(path: impl AsRef<Path>) -> Result<Model, GraphError> {
+        Model::from_description(urdf::read_urdf_file(path.as_ref())?)
+    }
+
+    /// Reads, validates and compiles URDF text; `source` labels it in error messages.
+    pub fn from_urdf_str(text: &str, source: &str) -> Result<Model, GraphError> {
+        Model::from_description(urdf::parse_urdf(text, source)?)
+    }
+
+    /// Validates and compiles a description.
+    pub fn from_description(mut description: RobotDescription) -> Result<Model, GraphError> {
+        let warnings = description.validate()?;
+        Ok(compile(description, warnings))
+    }
+
+    /// The robot's name.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// Where the description came from.
+    pub fn source(&self) -> &str {
+        &self.source
+    }
+
+    /// Number of joint coordinates (= movable joints = non-root bodies).
+    pub fn dof(&self) -> usize {
+        self.joints.len()
+    }
+
+    /// Rigid bodies in depth-first order; body 0 is the root.
+    pub fn bodies(&self) -> &[Body] {
+        &self.bodies
+    }
+
+    /// Movable joints; joint `j` drives body `j + 1`.
+    pub fn joints(&self) -> &[Joint] {
+        &self.joints
+    }
+
+    /// Every link of the description, with its body and placement.
+    pub fn frames(&self) -> &[LinkFrame] {
+        &self.frames
+    }
+
+    /// Warnings found while validating.
+    pub fn warnings(&self) -> &[Warning] {
+        &self.warnings
+    }
+
+    /// Index of a movable joint by its name.
+    pub fn joint_index(&self, name: &str) -> Result<usize, GraphError> {
+        self.joint_lookup
+            .get(name)
+            .copied()
+            .ok_or_else(|| GraphError::UnknownJoint {
+                robot: self.name.clone(),
+                joint: name.to_string(),
+            })
+    }
+
+    /// Index into [`Model::frames`] of a link by its name.
+    pub fn frame_index(&self, name: &str) -> Result<usize, GraphError> {
+        self.link_lookup
+            .get(name)
+            .copied()
+            .ok_or_else(|| GraphError::UnknownLink {
+                robot: self.name.clone(),
+                link: name.to_string(),
+            })
+    }
+
+    /// Names of the movable joints in model order.
+    pub fn joint_names(&self) -> impl Iterator<Item = &str> {
+        self.joints.iter().map(|j| j.name.as_str())
+    }
+
+    /// The joint driving body `body` (`None` for the root).
+    pub fn joint_of_body(&self, body: usize) -> Option<&Joint> {
+        body.checked_sub(1).map(|j| &self.joints[j])
+    }
+
+    /// Checks that a slice has one value per joint coordinate.
+    pub fn check_len(&self, what: &str, found: usize) -> Result<(), GraphError> {
+        if found == self.dof() {
+            Ok(())
+        } else {
+            Err(GraphError::WrongLength {
+                what: what.to_string(),
+                expected: self.dof(),
+                found,
+            })
+        }
+    }
+}
+
+fn compile(description: RobotDescription, warnings: Vec<Warning>) -> Model {
+    let RobotDescription {
+        name,
+        source,
+        links,
+        joints,
+    } = description;
+    let link_index: HashMap<&str, usize> = links
+        .iter()
+        .enumerate()
+        .map(|(i, l)| (l.name.as_str(), i))
+        .collect();
+    // Child joints per link, in description order; validation guarantees one parent per link.
+    let mut child_joints: Vec<Vec<usize>> = vec![Vec::new(); links.len()];
+    let mut has_parent = vec![false; links.len()];
+    for (j, joint) in joints.iter().enumerate() {
+        child_joints[link_index[joint.parent.as_str()]].push(j);
+        has_parent[link_index[joint.child.as_str()]] = true;
+    }
+    let root_link = has_parent.iter().position(|p| !p).unwrap_or(0);
+
+    let mut bodies = vec![Body {
+        name: links[root_link].name.clone(),
+        parent: None,
+        children: Vec::new(),
+        inertial: links[root_link].inertial,
+        links: vec![0],
+    }];
+    let mut model_joints = Vec::new();
+    let mut frames = vec![LinkFrame {
+        name: links[root_link].name.clone(),
+        body: 0,
+        placement: Transform::identity(),
+        fixed_joint: None,
+    }];
+    // Depth-first over links with an explicit stack; children pushed in reverse to visit them in order.
+    // Each entry: (joint index, body of its parent link, placement of the parent link in that body).
+    let mut stack: Vec<(usize, usize, Transform)> = Vec::new();
+    let push_children = |stack: &mut Vec<(usize, usize, Transform)>,
+                         link: usize,
+                         body: usize,
+                         placement: Transform| {
+        for &j in child_joints[link].iter().rev() {
+            stack.push((j, body, placement));
+        }
+    };
+    push_children(&mut stack, root_link, 0, Transform::identity());
+    while let Some((j, parent_body, parent_link_placement)) = stack.pop() {
+        let joint = &joints[j];
+        let child_link = link_index[joint.child.as_str()];
+        let joint_frame = parent_link_placement.compose(&joint.origin);
+        let link = &links[child_link];
+        if joint.kind.is_movable() {
+            let body = bodies.len();
+            let motion_subspace = if joint.kind == JointKind::Prismatic {
+                SpatialVector::new(joint.axis.x, joint.axis.y, joint.axis.z, 0.0, 0.0, 0.0)
+            } else {
+                SpatialVector::new(0.0, 0.0, 0.0, joint.axis.x, joint.axis.y, joint.axis.z)
+            };
+            model_joints.push(Joint {
+                name: joint.name.clone(),
+                kind: joint.kind,
+                axis: joint.axis,
+                parent_body,
+                child_body: body,
+                placement: joint_frame,
+                motion_subspace,
+                limits: joint.limits,
+                mimic: joint.mimic.clone(),
+            });
+            bodies[parent_body].children.push(body);
+            bodies.push(Body {
+                name: link.name.clone(),
+                parent: Some(parent_body),
+                children: Vec::new(),
+                inertial: link.inertial,
+                links: vec![frames.len()],
+            });
+            frames.push(LinkFrame {
+                name: link.name.clone(),
+                body,
+                placement: Transform::identity(),
+                fixed_joint: None,
+            });
+            push_children(&mut stack, child_link, body, Transform::identity());
+        } else {
+            let merged = link.inertial.expressed_in_parent(&joint_frame);
+            let target = &mut bodies[parent_body];
+            target.inertial = target.inertial.combined(&merged);
+            target.links.push(frames.len());
+            frames.push(LinkFrame {
+                name: link.name.clone(),
+                body: parent_body,
+                placement: joint_frame,
+                fixed_joint: Some(joint.name.clone()),
+            });
+            push_children(&mut stack, child_link, parent_body, joint_frame);
+        }
+    }
+    let joint_lookup = model_joints
+        .iter()
+        .enumerate()
+        .map(|(i, j)| (j.name.clone(), i))
+        .collect();
+    let link_lookup = frames
+        .iter()
+        .enumerate()
+        .map(|(i, f)| (f.name.clone(), i))
+        .collect();
+    Model {
+        name,
+        source,
+        bodies,
+        joints: model_joints,
+        frames,
+        joint_lookup,
+        link_lookup,
+        warnings,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+
+    const BRANCHED: &str = r#"<robot name="t">
+      <link name="base"/>
+      <link name="torso"><inertial><origin xyz="0 0 0.1"/><mass value="2"/><inertia ixx="0.1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.1"/></inertial></link>
+      <link name="l1"><inertial><mass value="1"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial></link>
+      <link name="r1"><inertial><mass value="1"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial></link>
+      <link name="tool"><inertial><mass value="0.5"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial></link>
+      <joint name="waist" type="revolute"><parent link="base"/><child link="torso"/><axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+      <joint name="left" type="revolute"><parent link="torso"/><child link="l1"/><origin xyz="0 0.2 0"/><axis xyz="0 1 0"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+      <joint name="right" type="prismatic"><parent link="torso"/><child link="r1"/><origin xyz="0 -0.2 0"/><axis xyz="1 0 0"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+      <joint name="tool_fix" type="fixed"><parent link="l1"/><child link="tool"/><origin xyz="0.3 0 0"/></joint>
+    </robot>"#;
+
+    #[test]
+    fn bodies_follow_depth_first_file_order() {
+        let m = Model::from_urdf_str(BRANCHED, "<string>").unwrap();
+        let names: Vec<_> = m.bodies().iter().map(|b| b.name.as_str()).collect();
+        assert_eq!(names, ["base", "torso", "l1", "r1"]);
+        assert_eq!(
+            m.joint_names().collect::<Vec<_>>(),
+            ["waist", "left", "right"]
+        );
+        assert_eq!(m.bodies()[1].children, vec![2, 3]);
+        // The tool is merged into l1: mass and mass centre combine.
+        let l1 = &m.bodies()[2].inertial;
+        assert_relative_eq!(l1.mass, 1.5);
+        assert_relative_eq!(l1.com.x, 0.1, epsilon = 1e-15);
+        assert_eq!(m.frames()[m.frame_index("tool").unwrap()].body, 2);
+    }
+
+    #[test]
+    fn unknown_names_are_errors() {
+        let m = Model::from_urdf_str(BRANCHED, "<string>").unwrap();
+        assert!(matches!(
+            m.joint_index("nope"),
+            Err(GraphError::UnknownJoint { .. })
+        ));
+        assert!(matches!(
+            m.joint_index("tool_fix"),
+            Err(GraphError::UnknownJoint { .. })
+        ));
+    }
+}

@@ -1,0 +1,33 @@
+//! Backward pass, tips to root: from each body's net force to the force at every cut (paper eqs. 5–9 in
+//! 6-D; theory note §3.3), and joint efforts `τ = Sᵀ F`.
+//!
+//! `^{B_i}F = ^{B_i}F* + Σ_k ^{B_i}U_{B_k} ^{B_k}F` over the children k of body i: a branching body
+//! simply sums several terms. The joint subsystem is massless, so the force at its driven cut {T_k} is the
+//! force at {B_k} carried across the joint; the sum above goes straight from {B_k} to {B_i}.
+
+use crate::model::Model;
+use crate::spatial::{SpatialVector, Transform};
+
+/// Turns net forces into cut forces in place.
+///
+/// On entry `forces[b]` is body b's net force `^{B}F*` (plus any external wrench the body receives, in
+/// {B}); on return it is the force at the body's driven cut `^{B}F`, i.e. what its joint exerts on it.
+/// `forces[0]` ends as the wrench the root receives from the world through the base.
+pub fn back_propagate_forces(
+    model: &Model,
+    placements: &[Transform],
+    forces: &mut [SpatialVector],
+) {
+    for joint in model.joints().iter().rev() {
+        let b = joint.child_body;
+        let carried = placements[b].force_to_parent(&forces[b]);
+        forces[joint.parent_body] += carried;
+    }
+}
+
+/// `τ_j = S_jᵀ ^{B_j}F` for every joint: torque (N·m) for revolute joints, force (N) for prismatic.
+pub fn joint_efforts(model: &Model, cut_forces: &[SpatialVector], efforts: &mut [f64]) {
+    for (j, joint) in model.joints().iter().enumerate() {
+        efforts[j] = joint.motion_subspace.dot(&cut_forces[joint.child_body]);
+    }
+}
