@@ -1,0 +1,158 @@
+//! Parameter adaptation by Zhu's P-function (theory note §4): each estimate follows `dθ̂/dt = ρ s κ`, where
+//! κ switches the update off when it would push the estimate out of `[lower, upper]`.
+//!
+//! In discrete time the update is `θ̂ ← clamp(θ̂ + Δt ρ s, lower, upper)`, which is the same rule: an
+//! estimate on a bound moves only back inside. Because every true parameter lies within its bounds, the
+//! key inequality `(θ - θ̂)(s - θ̂̇/ρ) ≤ 0` holds and the accompanying functions stay non-increasing.
+
+use crate::error::DynamicsError;
+
+/// How the initial estimates and the bounds follow from the nominal (true or believed) parameters.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BoundRule {
+    /// `θ̂(0) = initial_fraction · θ`.
+    pub initial_fraction: f64,
+    /// Lower bound fraction (applied sign-aware: for a negative θ the ends swap).
+    pub lower_fraction: f64,
+    /// Upper bound fraction.
+    pub upper_fraction: f64,
+}
+
+impl Default for BoundRule {
+    fn default() -> Self {
+        Self {
+            initial_fraction: 1.0,
+            lower_fraction: 0.1,
+            upper_fraction: 10.0,
+        }
+    }
+}
+
+impl BoundRule {
+    /// Checks `0 < lower ≤ initial ≤ upper` and `lower ≤ 1 ≤ upper` (the true value must be admissible).
+    pub fn validate(&self) -> Result<(), DynamicsError> {
+        let BoundRule {
+            initial_fraction: i,
+            lower_fraction: l,
+            upper_fraction: u,
+        } = *self;
+        let ok = [i, l, u].iter().all(|x| x.is_finite()) && l >= 0.0 && l <= 1.0 && u >= 1.0;
+        if !ok {
+            return Err(DynamicsError::InvalidParameter {
+                what: "adaptation bounds".to_string(),
+                message: format!(
+                    "need 0 <= lower_fraction <= 1 <= upper_fraction (got lower {l}, upper {u}) so that the true parameters lie within the bounds"
+                ),
+            });
+        }
+        if i < l || i > u {
+            return Err(DynamicsError::InvalidParameter {
+                what: "adaptation initial_fraction".to_string(),
+                message: format!("{i} lies outside [lower_fraction, upper_fraction] = [{l}, {u}]"),
+            });
+        }
+        Ok(())
+    }
+
+    /// `(initial, lower, upper)` for a parameter with nominal value `nominal`; `margin` is the absolute
+    /// half-width used when the nominal is (nearly) zero, where fractions would give an empty interval.
+    pub fn apply(&self, nominal: f64, margin: f64) -> (f64, f64, f64) {
+        let initial = self.initial_fraction * nominal;
+        if nominal.abs() <= margin {
+            return (initial, -margin, margin);
+        }
+        let (a, b) = (self.lower_fraction * nominal, self.upper_fraction * nominal);
+        (initial, a.min(b), a.max(b))
+    }
+}
+
+/// A vector of estimates with per-element bounds and adaptation gains.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ProjectedEstimates {
+    /// Current estimates θ̂.
+    pub estimate: Vec<f64>,
+    /// Lower bounds.
+    pub lower: Vec<f64>,
+    /// Upper bounds.
+    pub upper: Vec<f64>,
+    /// Adaptation gains ρ > 0 (0 freezes an element).
+    pub rho: Vec<f64>,
+}
+
+impl ProjectedEstimates {
+    /// An empty set with room for `capacity` parameters.
+    pub fn with_capacity(capacity: usize) -> Self {
+        Self {
+            estimate: Vec::with_capacity(capacity),
+            lower: Vec::with_capacity(capacity),
+            upper: Vec::with_capacity(capacity),
+            rho: Vec::with_capacity(capacity),
+        }
+    }
+
+    /// Appends one parameter.
+    pub fn push(&mut self, estimate: f64, lower: f64, upper: f64, rho: f64) {
+        self.estimate.push(estimate.clamp(lower, upper));
+        self.lower.push(lower);
+        self.upper.push(upper);
+        self.rho.push(rho);
+    }
+
+    /// Number of parameters.
+    pub fn len(&self) -> usize {
+        self.estimate.len()
+    }
+
+    /// True when there are no parameters.
+    pub fn is_empty(&self) -> bool {
+        self.estimate.is_empty()
+    }
+
+    /// One P-function step of length `dt` driven by `s`.
+    pub fn update(&mut self, s: &[f64], dt: f64) {
+        for (((theta, &s), (&lo, &hi)), &rho) in self
+            .estimate
+            .iter_mut()
+            .zip(s)
+            .zip(self.lower.iter().zip(&self.upper))
+            .zip(&self.rho)
+        {
+            *theta = (*theta + dt * rho * s).clamp(lo, hi);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn bounds_are_sign_aware_with_a_margin_near_zero() {
+        let rule = BoundRule {
+            initial_fraction: 0.5,
+            lower_fraction: 0.1,
+            upper_fraction: 10.0,
+        };
+        assert_eq!(rule.apply(2.0, 1e-3), (1.0, 0.2, 20.0));
+        assert_eq!(rule.apply(-2.0, 1e-3), (-1.0, -20.0, -0.2));
+        assert_eq!(rule.apply(0.0, 1e-3), (0.0, -1e-3, 1e-3));
+        assert!(rule.validate().is_ok());
+        let bad = BoundRule {
+            lower_fraction: 1.5,
+            ..rule
+        };
+        assert!(bad.validate().is_err());
+    }
+
+    #[test]
+    fn projection_keeps_estimates_inside() {
+        let mut p = ProjectedEstimates::with_capacity(1);
+        p.push(1.0, 0.5, 2.0, 10.0);
+        p.update(&[1.0], 1.0);
+        assert_eq!(p.estimate[0], 2.0);
+        p.update(&[1.0], 1.0);
+        assert_eq!(p.estimate[0], 2.0);
+        p.update(&[-0.01], 1.0);
+        assert!((p.estimate[0] - 1.9).abs() < 1e-12);
+    }
+}

@@ -1,0 +1,443 @@
+//! The VDC controller for any tree (theory note §2.3, §3, §6; paper eqs. 13–27).
+//!
+//! Per control step, from the measured `(t, q, q̇)` only:
+//! 1. required joint rates `q̇_r = q̇_d + λ(q_d - q)`, `q̈_r = q̈_d + λ(q̇_d - q̇)`;
+//! 2. forward pass: measured `V`, required `V_r` and `d/dt V_r` at every body frame (analytic recursion);
+//! 3. each body: `F*_r = Y θ̂ + K(V_r - V)` and `s = Yᵀ(V_r - V)`;
+//! 4. backward pass: required cut forces `F_r`, joint share `τ_ar = Sᵀ F_r`;
+//! 5. each joint: `τ = Y_a θ̂_a + k_a(q̇_r - q̇) + τ_ar` with `Y_a = [q̈_r, σ(q̇_r) (, q̇_r)]`;
+//! 6. P-function adaptation of every θ̂ (skipped in the non-adaptive mode).
+//!
+//! All buffers live in the controller; a step allocates nothing.
+
+use nalgebra::{Vector3, Vector6};
+use vdc_graph::kinematics::{propagate_required_motion, propagate_velocities, update_placements};
+use vdc_graph::propagation::{back_propagate_forces, joint_efforts};
+use vdc_graph::spatial::{SpatialVector, Transform, angular, spatial};
+
+use crate::actuator::coulomb_shape;
+use crate::adaptation::{BoundRule, ProjectedEstimates};
+use crate::error::DynamicsError;
+use crate::rigid_body::{
+    PHYSICAL_PARAMETERS, PhysicalParameters, PhysicalRegressor, ZHU_PARAMETERS, ZhuParameters,
+    ZhuRegressor, physical_regressor, zhu_regressor,
+};
+use crate::robot::Robot;
+use crate::trajectory::{DesiredState, JointTrajectory};
+
+/// Which linear parameterization of each body's dynamics the controller adapts.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Parameterization {
+    /// Zhu's 13 parameters per body (the VDC literature's choice).
+    #[default]
+    Zhu13,
+    /// The 10 physical parameters `m, m c, I_O` (theory note §2.2, momentum-form C).
+    Physical10,
+}
+
+impl Parameterization {
+    /// Parameters per body.
+    pub fn len(self) -> usize {
+        match self {
+            Parameterization::Zhu13 => ZHU_PARAMETERS,
+            Parameterization::Physical10 => PHYSICAL_PARAMETERS,
+        }
+    }
+}
+
+/// Gains and options of one joint and of the body it drives.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct JointGains {
+    /// λ (1/s): bandwidth of the required joint rate.
+    pub lambda: f64,
+    /// k_a (N·m·s/rad or N·s/m): joint velocity-error gain.
+    pub k_joint: f64,
+    /// Diagonal of K (6 entries: linear N·s/m, then angular N·m·s/rad) of the driven body.
+    pub k_body: [f64; 6],
+    /// Adaptation gain ρ for the body's parameters.
+    pub rho_body: f64,
+    /// Adaptation gain ρ for the joint's actuator parameters.
+    pub rho_joint: f64,
+}
+
+impl Default for JointGains {
+    fn default() -> Self {
+        Self {
+            lambda: 10.0,
+            k_joint: 10.0,
+            k_body: [100.0; 6],
+            rho_body: 1.0,
+            rho_joint: 1.0,
+        }
+    }
+}
+
+/// Everything the controller needs besides the model and the trajectories.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ControllerSettings {
+    /// Gains per joint, in model order.
+    pub gains: Vec<JointGains>,
+    /// Body parameterization.
+    pub parameterization: Parameterization,
+    /// Adapt the estimates (true) or keep them at their initial values (false: non-adaptive VDC).
+    pub adaptive: bool,
+    /// Initial estimates and bounds relative to the nominal parameters.
+    pub bounds: BoundRule,
+    /// Velocity scale ε of the Coulomb shape in the joint regressor (0 = exact sign).
+    pub coulomb_smoothing: f64,
+    /// Add a viscous-friction column to the joint regressor.
+    pub viscous: bool,
+}
+
+impl ControllerSettings {
+    /// The same gains on every joint.
+    pub fn uniform(dof: usize, gains: JointGains) -> Self {
+        Self {
+            gains: vec![gains; dof],
+            parameterization: Parameterization::Zhu13,
+            adaptive: true,
+            bounds: BoundRule::default(),
+            coulomb_smoothing: 0.0,
+            viscous: false,
+        }
+    }
+}
+
+/// Quantities of the last control step, kept for logging and for the stability certificate.
+#[derive(Debug, Clone)]
+pub struct ControlSnapshot {
+    /// Time of the step, s.
+    pub time: f64,
+    /// Desired state per joint.
+    pub desired: Vec<DesiredState>,
+    /// Required joint rates `q̇_r`.
+    pub qd_r: Vec<f64>,
+    /// Required joint accelerations `q̈_r`.
+    pub qdd_r: Vec<f64>,
+    /// Measured body velocities `V` (per body, in its frame).
+    pub velocities: Vec<SpatialVector>,
+    /// Required body velocities `V_r`.
+    pub velocities_r: Vec<SpatialVector>,
+    /// `d/dt V_r` (gravity folded in).
+    pub accelerations_r: Vec<SpatialVector>,
+    /// Required cut forces `F_r` at each body's driven cut.
+    pub forces_r: Vec<SpatialVector>,
+    /// Joint share of the required force, `τ_ar = Sᵀ F_r`.
+    pub tau_ar: Vec<f64>,
+    /// Placements `^{B_p}T_B(q)` per body.
+    pub placements: Vec<Transform>,
+}
+
+/// A VDC controller bound to one robot model (its belief about the plant) and one set of trajectories.
+#[derive(Debug)]
+pub struct VdcController {
+    robot: Robot,
+    settings: ControllerSettings,
+    trajectories: Vec<Box<dyn JointTrajectory>>,
+    parameters: ProjectedEstimates,
+    nominal: Vec<f64>,
+    s: Vec<f64>,
+    actuator_columns: usize,
+    snapshot: ControlSnapshot,
+    last_time: Option<f64>,
+}
+
+impl VdcController {
+    /// Builds a controller. `robot` is the controller's model of the plant: its inertias and actuators are
+    /// the nominal parameters from which the initial estimates and the bounds follow; its gravity is the one
+    /// the controller compensates. One trajectory per joint, in model order.
+    pub fn new(
+        robot: Robot,
+        settings: ControllerSettings,
+        trajectories: Vec<Box<dyn JointTrajectory>>,
+    ) -> Result<VdcController, DynamicsError> {
+        let n = robot.dof();
+        let nb = robot.model().bodies().len();
+        if settings.gains.len() != n {
+            return Err(DynamicsError::WrongLength {
+                what: "controller gains",
+                expected: n,
+                found: settings.gains.len(),
+            });
+        }
+        if trajectories.len() != n {
+            return Err(DynamicsError::WrongLength {
+                what: "trajectories",
+                expected: n,
+                found: trajectories.len(),
+            });
+        }
+        settings.bounds.validate()?;
+        for (gains, joint) in settings.gains.iter().zip(robot.model().joints()) {
+            let scalars = [gains.lambda, gains.k_joint, gains.rho_body, gains.rho_joint];
+            let ok = scalars
+                .iter()
+                .chain(&gains.k_body)
+                .all(|x| x.is_finite() && *x >= 0.0);
+            if !ok || gains.lambda <= 0.0 {
+                return Err(DynamicsError::InvalidParameter {
+                    what: format!("gains of joint '{}'", joint.name),
+                    message: format!(
+                        "{gains:?}: every gain must be finite and non-negative, and lambda positive"
+                    ),
+                });
+            }
+        }
+        if !(settings.coulomb_smoothing.is_finite() && settings.coulomb_smoothing >= 0.0) {
+            return Err(DynamicsError::InvalidParameter {
+                what: "coulomb_smoothing".to_string(),
+                message: "must be finite and non-negative".to_string(),
+            });
+        }
+        let p = settings.parameterization.len();
+        let actuator_columns = if settings.viscous { 3 } else { 2 };
+        let total = n * (p + actuator_columns);
+        let mut parameters = ProjectedEstimates::with_capacity(total);
+        let mut nominal = Vec::with_capacity(total);
+        for (b, inertia) in robot.inertias().iter().enumerate().skip(1) {
+            let theta: Vec<f64> = match settings.parameterization {
+                Parameterization::Zhu13 => inertia.zhu_parameters().as_slice().to_vec(),
+                Parameterization::Physical10 => inertia.physical_parameters().as_slice().to_vec(),
+            };
+            let margins = parameter_margins(&theta, settings.parameterization);
+            let rho = settings.gains[b - 1].rho_body;
+            for (value, margin) in theta.iter().zip(margins) {
+                let (initial, lo, hi) = settings.bounds.apply(*value, margin);
+                parameters.push(initial, lo, hi, rho);
+                nominal.push(*value);
+            }
+        }
+        for (j, actuator) in robot.actuators().iter().enumerate() {
+            let rho = settings.gains[j].rho_joint;
+            let mut values = vec![actuator.rotor_inertia, actuator.coulomb];
+            if settings.viscous {
+                values.push(actuator.viscous);
+            }
+            for value in values {
+                // Actuator parameters are physically non-negative: never let the estimate go below 0.
+                let (initial, lo, hi) = settings.bounds.apply(value, 1e-3 * value.abs().max(1e-3));
+                parameters.push(initial, lo.max(0.0), hi, rho);
+                nominal.push(value);
+            }
+        }
+        let snapshot = ControlSnapshot {
+            time: 0.0,
+            desired: vec![DesiredState::default(); n],
+            qd_r: vec![0.0; n],
+            qdd_r: vec![0.0; n],
+            velocities: vec![SpatialVector::zeros(); nb],
+            velocities_r: vec![SpatialVector::zeros(); nb],
+            accelerations_r: vec![SpatialVector::zeros(); nb],
+            forces_r: vec![SpatialVector::zeros(); nb],
+            tau_ar: vec![0.0; n],
+            placements: vec![Transform::identity(); nb],
+        };
+        Ok(VdcController {
+            robot,
+            s: vec![0.0; total],
+            parameters,
+            nominal,
+            settings,
+            trajectories,
+            actuator_columns,
+            snapshot,
+            last_time: None,
+        })
+    }
+
+    /// The controller's robot model.
+    pub fn robot(&self) -> &Robot {
+        &self.robot
+    }
+
+    /// The settings it was built with.
+    pub fn settings(&self) -> &ControllerSettings {
+        &self.settings
+    }
+
+    /// Current estimates with bounds and gains: first `parameters_per_body()` per non-root body (body b at
+    /// offset `(b-1)·P`), then `actuator_parameters_per_joint()` per joint (`I_m`, `k_c` (, `b`)).
+    pub fn parameters(&self) -> &ProjectedEstimates {
+        &self.parameters
+    }
+
+    /// The nominal value of every parameter (the controller model's own), in the order of
+    /// [`VdcController::parameters`].
+    pub fn nominal_parameters(&self) -> &[f64] {
+        &self.nominal
+    }
+
+    /// Parameters per body (13 or 10).
+    pub fn parameters_per_body(&self) -> usize {
+        self.settings.parameterization.len()
+    }
+
+    /// Actuator parameters per joint (2, or 3 with viscous friction).
+    pub fn actuator_parameters_per_joint(&self) -> usize {
+        self.actuator_columns
+    }
+
+    /// Offset of joint `j`'s actuator parameters in [`VdcController::parameters`].
+    pub fn actuator_offset(&self, j: usize) -> usize {
+        self.robot.dof() * self.parameters_per_body() + j * self.actuator_columns
+    }
+
+    /// What the last step computed.
+    pub fn snapshot(&self) -> &ControlSnapshot {
+        &self.snapshot
+    }
+
+    /// The desired state of every joint at time `t`, written into `out`.
+    pub fn desired_at(&self, t: f64, out: &mut [DesiredState]) {
+        for (o, trajectory) in out.iter_mut().zip(&self.trajectories) {
+            *o = trajectory.evaluate(t);
+        }
+    }
+
+    /// One control step from the measured `(t, q, q̇)`: writes the joint efforts into `tau`.
+    ///
+    /// The adaptation integrates over the time since the previous step, so steps must come in increasing
+    /// time. A non-finite measurement or desired value is an error, never a non-finite torque.
+    pub fn step(
+        &mut self,
+        t: f64,
+        q: &[f64],
+        qd: &[f64],
+        tau: &mut [f64],
+    ) -> Result<(), DynamicsError> {
+        let n = self.robot.dof();
+        if !t.is_finite() {
+            return Err(DynamicsError::InvalidParameter {
+                what: "time".to_string(),
+                message: format!("{t} is not finite"),
+            });
+        }
+        self.robot.check_joint_values("q", q)?;
+        self.robot.check_joint_values("qd", qd)?;
+        if tau.len() != n {
+            return Err(DynamicsError::WrongLength {
+                what: "tau",
+                expected: n,
+                found: tau.len(),
+            });
+        }
+        // The P-function update for the interval since the last step, driven by that step's s.
+        if let Some(last) = self.last_time
+            && self.settings.adaptive
+        {
+            let dt = t - last;
+            if dt > 0.0 {
+                self.parameters.update(&self.s, dt);
+            }
+        }
+        self.last_time = Some(t);
+
+        let model = self.robot.model();
+        let snap = &mut self.snapshot;
+        snap.time = t;
+        for (j, trajectory) in self.trajectories.iter().enumerate() {
+            let d = trajectory.evaluate(t);
+            if !(d.position.is_finite() && d.velocity.is_finite() && d.acceleration.is_finite()) {
+                return Err(DynamicsError::NonFinite {
+                    what: "desired trajectory",
+                    joint: model.joints()[j].name.clone(),
+                    value: d.position + d.velocity + d.acceleration,
+                });
+            }
+            let lambda = self.settings.gains[j].lambda;
+            snap.desired[j] = d;
+            snap.qd_r[j] = d.velocity + lambda * (d.position - q[j]);
+            snap.qdd_r[j] = d.acceleration + lambda * (d.velocity - qd[j]);
+        }
+        update_placements(model, q, &mut snap.placements);
+        propagate_velocities(model, &snap.placements, qd, &mut snap.velocities);
+        let root_acceleration = spatial(&(-self.robot.gravity()), &Vector3::zeros());
+        propagate_required_motion(
+            model,
+            &snap.placements,
+            qd,
+            &snap.qd_r,
+            &snap.qdd_r,
+            &root_acceleration,
+            &mut snap.velocities_r,
+            &mut snap.accelerations_r,
+        );
+
+        // Required net force of every body, and its adaptation signal s = Yᵀ(V_r - V).
+        let p = self.settings.parameterization.len();
+        let theta = &self.parameters.estimate;
+        snap.forces_r[0] = SpatialVector::zeros();
+        for b in 1..model.bodies().len() {
+            let v = &snap.velocities[b];
+            let vr = &snap.velocities_r[b];
+            let error = vr - v;
+            let gains = &self.settings.gains[b - 1];
+            let damping = Vector6::from_column_slice(&gains.k_body).component_mul(&error);
+            let offset = (b - 1) * p;
+            let s = &mut self.s[offset..offset + p];
+            let model_force = match self.settings.parameterization {
+                Parameterization::Zhu13 => {
+                    let mut y = ZhuRegressor::zeros();
+                    zhu_regressor(&angular(v), vr, &snap.accelerations_r[b], &mut y);
+                    let estimate = ZhuParameters::from_column_slice(&theta[offset..offset + p]);
+                    s.copy_from_slice((y.transpose() * error).as_slice());
+                    y * estimate
+                }
+                Parameterization::Physical10 => {
+                    let mut y = PhysicalRegressor::zeros();
+                    physical_regressor(v, vr, &snap.accelerations_r[b], &mut y);
+                    let estimate =
+                        PhysicalParameters::from_column_slice(&theta[offset..offset + p]);
+                    s.copy_from_slice((y.transpose() * error).as_slice());
+                    y * estimate
+                }
+            };
+            snap.forces_r[b] = model_force + damping;
+        }
+        back_propagate_forces(model, &snap.placements, &mut snap.forces_r);
+        joint_efforts(model, &snap.forces_r, &mut snap.tau_ar);
+
+        // Joint (actuator) control and its adaptation signal.
+        let base = n * p;
+        let columns = self.actuator_columns;
+        for j in 0..n {
+            let error = snap.qd_r[j] - qd[j];
+            let mut regressor = [0.0; 3];
+            regressor[0] = snap.qdd_r[j];
+            regressor[1] = coulomb_shape(snap.qd_r[j], self.settings.coulomb_smoothing);
+            regressor[2] = snap.qd_r[j];
+            let offset = base + j * columns;
+            let mut feedforward = 0.0;
+            for c in 0..columns {
+                feedforward += regressor[c] * theta[offset + c];
+                self.s[offset + c] = regressor[c] * error;
+            }
+            tau[j] = feedforward + self.settings.gains[j].k_joint * error + snap.tau_ar[j];
+        }
+        if let Some(j) = tau.iter().position(|x| !x.is_finite()) {
+            return Err(DynamicsError::NonFinite {
+                what: "computed torque",
+                joint: model.joints()[j].name.clone(),
+                value: tau[j],
+            });
+        }
+        Ok(())
+    }
+}
+
+/// Absolute half-widths for parameters whose nominal value is (nearly) zero, per unit group: mass (kg),
+/// first moments (kg·m), second moments (kg·m²). A tenth of the largest magnitude in the group, or 1e-3 of
+/// the unit when the whole group is zero (a massless body).
+fn parameter_margins(theta: &[f64], parameterization: Parameterization) -> Vec<f64> {
+    let groups: &[std::ops::Range<usize>] = match parameterization {
+        Parameterization::Zhu13 => &[0..1, 1..4, 4..13],
+        Parameterization::Physical10 => &[0..1, 1..4, 4..10],
+    };
+    let mut margins = vec![0.0; theta.len()];
+    for g in groups {
+        let largest = theta[g.clone()].iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        let margin = if largest > 0.0 { 0.1 * largest } else { 1e-3 };
+        margins[g.clone()].fill(margin);
+    }
+    margins
+}
