@@ -1,1 +1,5 @@
-fn main() {}
+//! The `vdc` command-line tool; see [`vdc::cli`].
+
+fn main() -> std::process::ExitCode {
+    vdc::cli::main()
+}

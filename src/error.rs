@@ -1,0 +1,178 @@
+//! Errors of the command-line tool.
+//!
+//! Every message fits on one line and names what is at fault — the file, the input line, the option, the
+//! joint — so that `vdc` can print it as `error: <message>` and exit with status 2.
+
+use thiserror::Error;
+use vdc_dynamics::DynamicsError;
+use vdc_graph::GraphError;
+
+/// Everything that can stop a `vdc` command.
+#[derive(Debug, Error)]
+pub enum CliError {
+    /// The robot description is unreadable or invalid, or a name does not address it.
+    #[error(transparent)]
+    Graph(#[from] GraphError),
+    /// The dynamics refused a parameter or a state.
+    #[error(transparent)]
+    Dynamics(#[from] DynamicsError),
+    /// An input file could not be opened or read.
+    #[error("{path}: cannot read: {source}")]
+    Read {
+        /// The file (or `<stdin>`).
+        path: String,
+        /// What the operating system said.
+        source: std::io::Error,
+    },
+    /// The output could not be written.
+    #[error("cannot write the output: {0}")]
+    Write(std::io::Error),
+    /// A command-line option has a value that cannot be used.
+    #[error("{option} '{value}': {message}")]
+    BadOption {
+        /// The option, e.g. `--gravity`.
+        option: &'static str,
+        /// The value given.
+        value: String,
+        /// What is wrong with it.
+        message: String,
+    },
+    /// An option names a joint the robot does not have as a movable joint.
+    #[error("{option} '{value}': robot '{robot}' has no movable joint named '{joint}'{hint}")]
+    UnknownJointOption {
+        /// The option, e.g. `--q`.
+        option: &'static str,
+        /// The value given.
+        value: String,
+        /// The robot's name.
+        robot: String,
+        /// The name asked for.
+        joint: String,
+        /// Extra help, e.g. that the name is a fixed joint (empty or starting with a separator).
+        hint: String,
+    },
+    /// One line of a JSON Lines input is unusable.
+    #[error("{input}: line {line}: {error}")]
+    InputLine {
+        /// The input (a path, or `<stdin>`).
+        input: String,
+        /// The line number, from 1.
+        line: usize,
+        /// What is wrong with the line.
+        error: LineError,
+    },
+}
+
+/// What can be wrong with one line of `vdc dynamics` input.
+#[derive(Debug, Error)]
+pub enum LineError {
+    /// The line is not valid JSON.
+    #[error("not valid JSON (column {column}): {message}")]
+    NotJson {
+        /// Column of the first problem, from 1.
+        column: usize,
+        /// The parser's message.
+        message: String,
+    },
+    /// The line is not valid UTF-8 text.
+    #[error("not valid UTF-8 text")]
+    NotText,
+    /// The line is JSON but not an object.
+    #[error("expected a JSON object with keys \"q\", \"qd\" and \"qdd\" or \"tau\", found {found}")]
+    NotObject {
+        /// The kind of JSON value found.
+        found: &'static str,
+    },
+    /// A top-level key that is not `q`, `qd`, `qdd` or `tau`.
+    #[error("unknown key \"{key}\" (expected \"q\", \"qd\" and \"qdd\" or \"tau\")")]
+    UnknownKey {
+        /// The key found.
+        key: String,
+    },
+    /// A required top-level key is absent.
+    #[error("missing key \"{key}\"")]
+    MissingKey {
+        /// The absent key.
+        key: &'static str,
+    },
+    /// Both `qdd` and `tau` given.
+    #[error(
+        "both \"qdd\" and \"tau\" given: give \"qdd\" for inverse dynamics or \"tau\" for forward dynamics"
+    )]
+    BothQddAndTau,
+    /// Neither `qdd` nor `tau` given.
+    #[error(
+        "neither \"qdd\" nor \"tau\" given: give \"qdd\" for inverse dynamics or \"tau\" for forward dynamics"
+    )]
+    NeitherQddNorTau,
+    /// A top-level value that is not an object of joint values.
+    #[error("\"{key}\" must be an object mapping joint names to numbers, found {found}")]
+    NotJointMap {
+        /// The key (`q`, `qd`, ...).
+        key: &'static str,
+        /// The kind of JSON value found.
+        found: &'static str,
+    },
+    /// A joint name that is not a movable joint of the robot.
+    #[error("\"{key}\": robot '{robot}' has no movable joint named '{joint}'{hint}")]
+    UnknownJoint {
+        /// The key (`q`, `qd`, ...).
+        key: &'static str,
+        /// The robot's name.
+        robot: String,
+        /// The name found.
+        joint: String,
+        /// Extra help (empty or starting with a separator).
+        hint: String,
+    },
+    /// A movable joint without a value.
+    #[error("\"{key}\": no value for joint '{joint}'{more}")]
+    MissingJoint {
+        /// The key (`q`, `qd`, ...).
+        key: &'static str,
+        /// The first joint without a value, in model order.
+        joint: String,
+        /// How many more are missing (empty or starting with a separator).
+        more: String,
+    },
+    /// A joint value that is not a finite number.
+    #[error("\"{key}\": the value of joint '{joint}' is not a finite number: {found}")]
+    NotNumber {
+        /// The key (`q`, `qd`, ...).
+        key: &'static str,
+        /// The joint.
+        joint: String,
+        /// The JSON text found.
+        found: String,
+    },
+    /// A result overflowed (the state's numbers are too large).
+    #[error(
+        "the computed {what} of joint '{joint}' is not finite (the state's values are too large)"
+    )]
+    NonFiniteResult {
+        /// `tau` or `qdd`.
+        what: &'static str,
+        /// The first joint with a non-finite result.
+        joint: String,
+    },
+    /// The dynamics refused the state.
+    #[error(transparent)]
+    Dynamics(#[from] DynamicsError),
+}
+
+/// The JSON type name of a value, for messages.
+pub(crate) fn json_kind(value: &serde_json::Value) -> &'static str {
+    match value {
+        serde_json::Value::Null => "null",
+        serde_json::Value::Bool(_) => "a boolean",
+        serde_json::Value::Number(_) => "a number",
+        serde_json::Value::String(_) => "a string",
+        serde_json::Value::Array(_) => "an array",
+        serde_json::Value::Object(_) => "an object",
+    }
+}
+
+/// Squeezes a message onto one line (newlines and runs of blanks become one space).
+pub fn one_line(message: &str) -> String {
+    message.split_whitespace().collect::<Vec<_>>().join(" ")
+}
