@@ -37,6 +37,34 @@ pub enum GraphError {
         /// The text found.
         value: String,
     },
+    /// An attribute holds the wrong number of numbers (e.g. an `xyz` with two).
+    #[error(
+        "{file}: {element}: attribute '{attribute}' = \"{value}\" must hold {expected} number(s), found {found}"
+    )]
+    WrongCount {
+        /// Source of the text.
+        file: String,
+        /// The element holding the attribute.
+        element: String,
+        /// The attribute name.
+        attribute: String,
+        /// The text found.
+        value: String,
+        /// How many numbers the attribute takes.
+        expected: usize,
+        /// How many it holds.
+        found: usize,
+    },
+    /// A required attribute is absent (a link without a name, a joint's `<parent>` without a link).
+    #[error("{file}: {element}: the required attribute '{attribute}' is missing")]
+    MissingAttribute {
+        /// Source of the text.
+        file: String,
+        /// The element, e.g. `joint 'j1' <parent>` or `<link> at line 3`.
+        element: String,
+        /// The attribute name.
+        attribute: String,
+    },
     /// The robot has no `<link>` at all.
     #[error("{file}: the robot has no <link> element")]
     NoLinks {

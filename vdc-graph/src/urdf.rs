@@ -41,19 +41,53 @@ fn one_line(message: &str) -> String {
     message.split_whitespace().collect::<Vec<_>>().join(" ")
 }
 
-/// Attributes that hold numbers, per element name.
-fn numeric_attributes(element: &str) -> &'static [&'static str] {
+/// Attributes that hold numbers, per element name, with how many numbers each holds.
+fn numeric_attributes(element: &str) -> &'static [(&'static str, usize)] {
     match element {
-        "origin" => &["xyz", "rpy"],
-        "axis" => &["xyz"],
-        "mass" => &["value"],
-        "inertia" => &["ixx", "ixy", "ixz", "iyy", "iyz", "izz"],
-        "limit" => &["lower", "upper", "effort", "velocity"],
-        "dynamics" => &["damping", "friction"],
-        "mimic" => &["multiplier", "offset"],
+        "origin" => &[("xyz", 3), ("rpy", 3)],
+        "axis" => &[("xyz", 3)],
+        "mass" => &[("value", 1)],
+        "inertia" => &[
+            ("ixx", 1),
+            ("ixy", 1),
+            ("ixz", 1),
+            ("iyy", 1),
+            ("iyz", 1),
+            ("izz", 1),
+        ],
+        "limit" => &[
+            ("lower", 1),
+            ("upper", 1),
+            ("effort", 1),
+            ("velocity", 1),
+            ("acceleration", 1),
+            ("deceleration", 1),
+            ("jerk", 1),
+        ],
+        "dynamics" => &[("damping", 1), ("friction", 1)],
+        "mimic" => &[("multiplier", 1), ("offset", 1)],
+        "safety_controller" => &[
+            ("soft_lower_limit", 1),
+            ("soft_upper_limit", 1),
+            ("k_position", 1),
+            ("k_velocity", 1),
+        ],
+        "calibration" => &[("rising", 1), ("falling", 1)],
+        "box" => &[("size", 3)],
+        "cylinder" | "capsule" => &[("radius", 1), ("length", 1)],
+        "sphere" => &[("radius", 1)],
+        "mesh" => &[("scale", 3)],
+        "color" => &[("rgba", 4)],
         _ => &[],
     }
 }
+
+/// Deepest element nesting accepted. URDF needs about six levels; the XML layer behind urdf-rs recurses
+/// once per level, so a hostile file nested thousands deep would overflow the stack.
+pub const MAX_NESTING: usize = 64;
+
+/// Elements of a joint that must name a link.
+const JOINT_LINKS: [&str; 2] = ["parent", "child"];
 
 /// Checks the XML and returns the text urdf-rs should read.
 fn precheck(text: &str, source: &str) -> Result<String, GraphError> {
@@ -64,8 +98,13 @@ fn precheck(text: &str, source: &str) -> Result<String, GraphError> {
     if text.trim().is_empty() {
         return Err(xml_error("the file is empty".to_string()));
     }
-    let doc = roxmltree::Document::parse(text)
-        .map_err(|e| xml_error(format!("not well-formed XML: {e}")))?;
+    check_nesting(text, source)?;
+    let doc = roxmltree::Document::parse(text).map_err(|e| {
+        xml_error(match e {
+            roxmltree::Error::DtdDetected => "a <!DOCTYPE> (DTD) is not accepted in a URDF: its entities could expand without bound or read other files".to_string(),
+            e => format!("not well-formed XML: {e}"),
+        })
+    })?;
     let root = doc.root_element();
     if root.tag_name().name() != "robot" {
         return Err(xml_error(format!(
@@ -75,13 +114,38 @@ fn precheck(text: &str, source: &str) -> Result<String, GraphError> {
     }
     let mut textures_to_drop = Vec::new();
     for top in root.children().filter(|n| n.is_element()) {
-        let owner = match top.tag_name().name() {
-            kind @ ("link" | "joint") => {
-                format!("{kind} '{}'", top.attribute("name").unwrap_or("?"))
+        let kind = top.tag_name().name();
+        if !matches!(kind, "link" | "joint" | "material") {
+            continue;
+        }
+        let owner = match top.attribute("name") {
+            Some(name) => format!("{kind} '{name}'"),
+            None if kind == "material" => "material".to_string(),
+            None => {
+                return Err(GraphError::MissingAttribute {
+                    file: source.to_string(),
+                    element: format!(
+                        "<{kind}> at line {}",
+                        doc.text_pos_at(top.range().start).row
+                    ),
+                    attribute: "name".to_string(),
+                });
             }
-            _ => continue,
         };
-        if top.tag_name().name() == "joint" {
+        if kind == "joint" {
+            for role in JOINT_LINKS {
+                let link = top
+                    .children()
+                    .find(|n| n.has_tag_name(role))
+                    .and_then(|n| n.attribute("link"));
+                if link.is_none() {
+                    return Err(GraphError::MissingAttribute {
+                        file: source.to_string(),
+                        element: format!("{owner} <{role}>"),
+                        attribute: "link".to_string(),
+                    });
+                }
+            }
             let kind = top.attribute("type").unwrap_or("");
             if !matches!(kind, "revolute" | "continuous" | "prismatic" | "fixed") {
                 return Err(GraphError::UnsupportedJoint {
@@ -97,7 +161,7 @@ fn precheck(text: &str, source: &str) -> Result<String, GraphError> {
                 textures_to_drop.push(node.range());
                 continue;
             }
-            for &attribute in numeric_attributes(name) {
+            for &(attribute, count) in numeric_attributes(name) {
                 let Some(value) = node.attribute(attribute) else {
                     continue;
                 };
@@ -105,12 +169,22 @@ fn precheck(text: &str, source: &str) -> Result<String, GraphError> {
                     .split_whitespace()
                     .all(|tok| tok.parse::<f64>().is_ok_and(f64::is_finite));
                 if !ok || value.trim().is_empty() {
-                    let path = element_path(&node, &top);
                     return Err(GraphError::BadNumber {
                         file: source.to_string(),
-                        element: format!("{owner} {path}"),
+                        element: format!("{owner} {}", element_path(&node, &top)),
                         attribute: attribute.to_string(),
                         value: value.to_string(),
+                    });
+                }
+                let found = value.split_whitespace().count();
+                if found != count {
+                    return Err(GraphError::WrongCount {
+                        file: source.to_string(),
+                        element: format!("{owner} {}", element_path(&node, &top)),
+                        attribute: attribute.to_string(),
+                        value: value.to_string(),
+                        expected: count,
+                        found,
                     });
                 }
             }
@@ -139,6 +213,69 @@ fn precheck(text: &str, source: &str) -> Result<String, GraphError> {
     }
     cleaned.push_str(&text[at..]);
     Ok(cleaned)
+}
+
+/// Refuses text whose elements nest deeper than [`MAX_NESTING`], before any XML parser (each of which
+/// recurses once per level) sees it. A scan of the tags alone, exact for well-formed XML; what it
+/// misreads in malformed text the XML parser rejects afterwards.
+fn check_nesting(text: &str, source: &str) -> Result<(), GraphError> {
+    let bytes = text.as_bytes();
+    let skip_past = |from: usize, end: &[u8]| -> usize {
+        bytes[from..]
+            .windows(end.len())
+            .position(|w| w == end)
+            .map_or(bytes.len(), |p| from + p + end.len())
+    };
+    let mut depth = 0usize;
+    let mut i = 0;
+    while i < bytes.len() {
+        if bytes[i] != b'<' {
+            i += 1;
+            continue;
+        }
+        let rest = &bytes[i + 1..];
+        if rest.starts_with(b"!--") {
+            i = skip_past(i + 4, b"-->");
+        } else if rest.starts_with(b"![CDATA[") {
+            i = skip_past(i + 9, b"]]>");
+        } else if rest.starts_with(b"?") {
+            i = skip_past(i + 2, b"?>");
+        } else if rest.starts_with(b"!") {
+            i = skip_past(i + 2, b">");
+        } else if rest.starts_with(b"/") {
+            depth = depth.saturating_sub(1);
+            i = skip_past(i + 2, b">");
+        } else {
+            // An opening tag: find its end outside quoted attribute values.
+            let start = i;
+            let mut quote = None;
+            i += 1;
+            while i < bytes.len() {
+                match (quote, bytes[i]) {
+                    (None, b'"' | b'\'') => quote = Some(bytes[i]),
+                    (Some(q), c) if c == q => quote = None,
+                    (None, b'>') => break,
+                    _ => {}
+                }
+                i += 1;
+            }
+            let self_closing = i > start + 1 && bytes[i - 1] == b'/';
+            if !self_closing {
+                depth += 1;
+                if depth > MAX_NESTING {
+                    let line = 1 + bytes[..start].iter().filter(|&&b| b == b'\n').count();
+                    return Err(GraphError::Xml {
+                        file: source.to_string(),
+                        message: format!(
+                            "elements are nested more than {MAX_NESTING} levels deep (line {line})"
+                        ),
+                    });
+                }
+            }
+            i += 1;
+        }
+    }
+    Ok(())
 }
 
 /// `<inertial><mass>`-style path from the link or joint element down to `node`.
@@ -188,11 +325,13 @@ fn convert(robot: urdf_rs::Robot, source: &str) -> RobotDescription {
                 // The precheck refused every other type.
                 _ => JointKind::Fixed,
             };
+            // urdf-rs gives an absent <limit> as lower = upper (0, or ±inf from URDF 1.2 on): no limits.
+            // lower > upper is kept so that validation rejects it.
             let l = &joint.limit;
             let limits = (matches!(kind, JointKind::Revolute | JointKind::Prismatic)
                 && l.lower.is_finite()
                 && l.upper.is_finite()
-                && l.lower < l.upper)
+                && l.lower != l.upper)
                 .then_some(JointLimits {
                     lower: l.lower,
                     upper: l.upper,
@@ -243,6 +382,47 @@ mod tests {
         let e = parse_urdf(&text, "f.urdf").unwrap_err().to_string();
         assert!(
             e.contains("f.urdf") && e.contains("link 'a'") && e.contains("<mass>"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn nesting_is_limited_before_parsing() {
+        let deep = format!(
+            "<robot name=\"r\"><link name=\"a\">{}{}</link></robot>",
+            "<x>".repeat(100_000),
+            "</x>".repeat(100_000)
+        );
+        let e = parse_urdf(&deep, "f.urdf").unwrap_err().to_string();
+        assert!(e.contains("nested more than"), "{e}");
+        // Comments, processing instructions, self-closing tags and '>' inside attribute values do not count.
+        let shallow = format!(
+            "<?xml version=\"1.0\"?><robot name=\"r\"><!-- {} --><link name=\"a>\">{}</link></robot>",
+            "<x>".repeat(200),
+            "<y/>".repeat(200)
+        );
+        check_nesting(&shallow, "f.urdf").unwrap();
+    }
+
+    #[test]
+    fn missing_names_and_wrong_counts_are_named() {
+        let no_parent = TWO_LINKS.replace(r#"<parent link="a"/>"#, "");
+        let e = parse_urdf(&no_parent, "f.urdf").unwrap_err();
+        assert!(
+            matches!(e, GraphError::MissingAttribute { ref element, .. } if element == "joint 'j' <parent>"),
+            "{e}"
+        );
+        let short = TWO_LINKS.replace(r#"xyz="0 0 2""#, r#"xyz="0 2""#);
+        let e = parse_urdf(&short, "f.urdf").unwrap_err();
+        assert!(
+            matches!(
+                e,
+                GraphError::WrongCount {
+                    expected: 3,
+                    found: 2,
+                    ..
+                }
+            ),
             "{e}"
         );
     }

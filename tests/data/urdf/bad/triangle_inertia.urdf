@@ -1,5 +1,5 @@
 <?xml version="1.0"?>
-<!-- defect: link a has positive principal moments that break the triangle inequality (izz > ixx + iyy) -->
+<!-- VALID, with a warning: link a has positive principal moments that break the triangle inequality (izz > ixx + iyy); real robot files have such tensors -->
 <robot name="r">
   <link name="base"><inertial><origin xyz="0.1 0 0"/><mass value="1"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial></link>
   <link name="a"><inertial><origin xyz="0.1 0 0"/><mass value="1"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="1"/></inertial></link>
