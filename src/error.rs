@@ -24,6 +24,20 @@ pub enum CliError {
         /// What the operating system said.
         source: std::io::Error,
     },
+    /// The scenario file is unusable.
+    #[error(transparent)]
+    Scenario(#[from] crate::scenario::ScenarioError),
+    /// A figure could not be drawn or written.
+    #[error(transparent)]
+    Plot(#[from] crate::report::plot::PlotError),
+    /// An output file or folder could not be written.
+    #[error("{path}: cannot write: {source}")]
+    Output {
+        /// The file or folder.
+        path: String,
+        /// What the operating system said.
+        source: std::io::Error,
+    },
     /// The output could not be written.
     #[error("cannot write the output: {0}")]
     Write(std::io::Error),
@@ -67,10 +81,10 @@ pub enum CliError {
 #[derive(Debug, Error)]
 pub enum LineError {
     /// The line is not valid JSON.
-    #[error("not valid JSON (column {column}): {message}")]
+    #[error("not valid JSON ({where_}): {message}")]
     NotJson {
-        /// Column of the first problem, from 1.
-        column: usize,
+        /// Where the parser stopped: `column N`, or `at the end of the line`.
+        where_: String,
         /// The parser's message.
         message: String,
     },

@@ -6,6 +6,8 @@
 
 pub mod cli;
 pub mod error;
+pub mod report;
+pub mod scenario;
 
 pub use vdc_dynamics as dynamics;
 pub use vdc_graph as graph;

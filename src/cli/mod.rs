@@ -6,6 +6,7 @@
 
 pub mod dynamics;
 pub mod inspect;
+pub mod simulate;
 
 use std::io::Write;
 use std::path::Path;
@@ -35,6 +36,8 @@ pub enum Command {
     Inspect(inspect::InspectArgs),
     /// Inverse or forward dynamics of a robot for states read as JSON Lines.
     Dynamics(dynamics::DynamicsArgs),
+    /// Run a closed-loop VDC simulation described by a scenario file and write its results.
+    Simulate(simulate::SimulateArgs),
 }
 
 impl Command {
@@ -43,6 +46,7 @@ impl Command {
         match self {
             Command::Inspect(args) => inspect::run(&args),
             Command::Dynamics(args) => dynamics::run(&args),
+            Command::Simulate(args) => simulate::run(&args),
         }
     }
 }

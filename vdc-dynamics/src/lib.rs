@@ -1,15 +1,28 @@
 //! Rigid-body and joint dynamics in Virtual Decomposition Control (VDC) form: inverse dynamics through the
-//! VDC passes, forward dynamics for the plant, and desired trajectories.
+//! VDC passes, forward dynamics for the plant, the VDC controller with P-function adaptation, the closed-loop
+//! simulator, the virtual-power-flow stability certificate, and desired trajectories.
 
 pub mod actuator;
+pub mod adaptation;
+pub mod controller;
 pub mod error;
 pub mod forward_dynamics;
 pub mod inverse_dynamics;
+pub mod plant;
+pub mod power;
 pub mod rigid_body;
 pub mod robot;
+pub mod simulation;
+pub mod trajectory;
 
 pub use actuator::Actuator;
+pub use adaptation::{BoundRule, ProjectedEstimates};
+pub use controller::{ControllerSettings, JointGains, Parameterization, VdcController};
 pub use error::DynamicsError;
 pub use forward_dynamics::forward_dynamics;
 pub use inverse_dynamics::{DynamicsWorkspace, inverse_dynamics, mass_matrix};
+pub use plant::Plant;
+pub use power::{StabilityMonitor, StabilityReport};
 pub use robot::Robot;
+pub use simulation::{SimulationSettings, SimulationSummary, StepRecord, simulate};
+pub use trajectory::{DesiredState, JointTrajectory};

@@ -1,0 +1,158 @@
+//! `vdc simulate SCENARIO.toml --out DIR`: runs the closed loop a scenario describes and writes
+//! `trajectory.csv`, `summary.json` and the figures into DIR.
+
+use std::io::IsTerminal;
+use std::path::PathBuf;
+use std::time::Instant;
+
+use clap::Args;
+use indicatif::{ProgressBar, ProgressStyle};
+use vdc_dynamics::{Plant, VdcController, simulate};
+
+use crate::error::CliError;
+use crate::report::run::{RunRecorder, summary_json};
+use crate::scenario::Scenario;
+
+/// Arguments of `vdc simulate`.
+#[derive(Debug, Args)]
+pub struct SimulateArgs {
+    /// The scenario file (TOML).
+    pub scenario: PathBuf,
+    /// Folder for the outputs (created if missing).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Run with the estimates frozen at their initial values (non-adaptive VDC), whatever the scenario says.
+    #[arg(long)]
+    pub non_adaptive: bool,
+    /// Skip the figures (CSV and summary only).
+    #[arg(long)]
+    pub no_plots: bool,
+    /// Skip the stability certificate (saves one forward and one inverse dynamics per control step).
+    #[arg(long)]
+    pub no_certificate: bool,
+}
+
+/// Runs the scenario and writes the outputs; prints a short summary on stdout.
+pub fn run(args: &SimulateArgs) -> Result<(), CliError> {
+    let mut scenario = Scenario::load(&args.scenario)?;
+    if args.non_adaptive {
+        scenario.controller.adaptive = false;
+    }
+    scenario.simulation.certify = !args.no_certificate;
+    let model = scenario.plant.model().clone();
+    for w in model.warnings() {
+        eprintln!("warning: {}", crate::error::one_line(&w.to_string()));
+    }
+    let adaptive = scenario.controller.adaptive;
+    let periods = scenario.simulation.periods();
+    let mut controller = VdcController::new(
+        scenario.plant.clone(),
+        scenario.controller.clone(),
+        std::mem::take(&mut scenario.trajectories),
+    )?;
+    let mut plant = Plant::new(
+        scenario.plant.clone(),
+        &scenario.initial_q,
+        &scenario.initial_qd,
+    )?;
+    let mut recorder =
+        RunRecorder::new(&args.out, &model, periods).map_err(|source| CliError::Output {
+            path: args.out.display().to_string(),
+            source,
+        })?;
+    let progress = if std::io::stderr().is_terminal() {
+        let bar = ProgressBar::new(periods as u64 + 1);
+        bar.set_style(
+            ProgressStyle::with_template("{spinner} simulating [{bar:40}] {pos}/{len} steps {eta}")
+                .unwrap_or_else(|_| ProgressStyle::default_bar())
+                .progress_chars("=> "),
+        );
+        bar
+    } else {
+        ProgressBar::hidden()
+    };
+    let mut record_error = None;
+    let started = Instant::now();
+    let summary = simulate(
+        &mut plant,
+        &mut controller,
+        &scenario.simulation,
+        &mut |record| {
+            if record_error.is_none()
+                && let Err(e) = recorder.record(record)
+            {
+                record_error = Some(e);
+            }
+            if record.step % 256 == 0 {
+                progress.set_position(record.step as u64);
+            }
+        },
+    )?;
+    let wall_time = started.elapsed().as_secs_f64();
+    progress.finish_and_clear();
+    if let Some(source) = record_error {
+        return Err(CliError::Output {
+            path: args.out.join("trajectory.csv").display().to_string(),
+            source,
+        });
+    }
+    let figures = if args.no_plots {
+        Vec::new()
+    } else {
+        recorder.finish(&controller)?
+    };
+    if args.no_plots {
+        recorder.flush().map_err(|source| CliError::Output {
+            path: args.out.join("trajectory.csv").display().to_string(),
+            source,
+        })?;
+    }
+    let doc = summary_json(
+        model.name(),
+        &scenario.name,
+        &model,
+        adaptive,
+        scenario.simulation.duration,
+        scenario.simulation.control_rate,
+        &summary,
+        wall_time,
+    );
+    let summary_path = args.out.join("summary.json");
+    let text = serde_json::to_string_pretty(&doc).map_err(|e| CliError::Output {
+        path: summary_path.display().to_string(),
+        source: std::io::Error::other(e),
+    })?;
+    std::fs::write(&summary_path, text + "\n").map_err(|source| CliError::Output {
+        path: summary_path.display().to_string(),
+        source,
+    })?;
+    let worst = summary
+        .joints
+        .iter()
+        .zip(model.joints())
+        .max_by(|a, b| a.0.max_abs_error_tail.total_cmp(&b.0.max_abs_error_tail));
+    println!(
+        "{}: {} steps in {:.3} s wall ({}), outputs in {}",
+        scenario.name,
+        summary.steps,
+        wall_time,
+        if adaptive { "adaptive" } else { "non-adaptive" },
+        args.out.display()
+    );
+    if let Some((stats, joint)) = worst {
+        println!(
+            "largest tracking error over the second half: {:.3e} ({})",
+            stats.max_abs_error_tail, joint.name
+        );
+    }
+    if let Some(s) = &summary.stability {
+        println!(
+            "stability: nu {:.6} -> {:.6}, max step increase {:.3e} (relative), cut mismatch {:.3e} W",
+            s.nu_initial, s.nu_final, s.max_step_increase, s.max_cut_mismatch
+        );
+    }
+    if !figures.is_empty() {
+        println!("figures: {}", figures.join(", "));
+    }
+    Ok(())
+}

@@ -1,0 +1,413 @@
+//! What a simulation run leaves behind: `trajectory.csv` (streamed while the run goes), `summary.json`, and
+//! the figures — per arm the joint tracking curves, the tracking errors and the parameter estimates, and
+//! the end-effector paths of all arms.
+
+use std::fs::File;
+use std::io::{BufWriter, Write};
+use std::path::{Path, PathBuf};
+
+use serde_json::{Map, Value, json};
+use vdc_dynamics::{SimulationSummary, StepRecord, VdcController};
+use vdc_graph::kinematics::{update_placements, update_world_poses};
+use vdc_graph::{Decomposition, JointKind, Model, Transform};
+
+use crate::report::plot::{Chart, FigureOptions, Series, write_figure, write_figure_with};
+
+/// Most samples kept per series for the figures (the CSV keeps every control step).
+const MAX_PLOT_SAMPLES: usize = 20_000;
+
+/// A group of joints drawn together: an arm, or the joints outside every arm.
+#[derive(Debug, Clone)]
+struct JointGroup {
+    label: String,
+    joints: Vec<usize>,
+    tip: Option<(usize, usize)>, // (body, frame) of the arm's end effector
+}
+
+/// Records a run and writes its outputs.
+pub struct RunRecorder {
+    out_dir: PathBuf,
+    model: Model,
+    groups: Vec<JointGroup>,
+    csv: BufWriter<File>,
+    stride: usize,
+    time: Vec<f64>,
+    q: Vec<Vec<f64>>,
+    q_desired: Vec<Vec<f64>>,
+    mass_estimates: Vec<Vec<f64>>,
+    rotor_estimates: Vec<Vec<f64>>,
+    coulomb_estimates: Vec<Vec<f64>>,
+    tip_actual: Vec<[Vec<f64>; 2]>,
+    tip_desired: Vec<[Vec<f64>; 2]>,
+    placements: Vec<Transform>,
+    world: Vec<Transform>,
+    desired_q: Vec<f64>,
+    line: String,
+}
+
+fn units(kind: JointKind) -> (&'static str, &'static str, &'static str) {
+    match kind {
+        JointKind::Prismatic => ("m", "m/s", "N"),
+        _ => ("rad", "rad/s", "N·m"),
+    }
+}
+
+/// A short name for an arm from its joint names: their common prefix without a trailing "joint" or
+/// separator (`left_joint1..3` → `left`), else `armK`.
+fn arm_label(names: &[&str], index: usize) -> String {
+    let first = names[0];
+    let mut len = first.len();
+    for n in &names[1..] {
+        len = len.min(
+            first
+                .bytes()
+                .zip(n.bytes())
+                .take_while(|(a, b)| a == b)
+                .count(),
+        );
+    }
+    let mut prefix = &first[..len];
+    prefix = prefix.trim_end_matches(|c: char| c.is_ascii_digit() && names.len() > 1);
+    prefix = prefix.trim_end_matches(['_', '-', '.', ' ']);
+    prefix = prefix.strip_suffix("joint").unwrap_or(prefix);
+    prefix = prefix.trim_end_matches(['_', '-', '.', ' ']);
+    if prefix.is_empty() || names.len() == 1 {
+        format!("arm{}", index + 1)
+    } else {
+        prefix.to_string()
+    }
+}
+
+impl RunRecorder {
+    /// Creates `out_dir` and `trajectory.csv` with its header.
+    pub fn new(out_dir: &Path, model: &Model, periods: usize) -> std::io::Result<RunRecorder> {
+        std::fs::create_dir_all(out_dir)?;
+        let decomposition = Decomposition::new(model);
+        let mut groups = Vec::new();
+        let mut in_arm = vec![false; model.dof()];
+        for (i, arm) in decomposition.arms().iter().enumerate() {
+            let names: Vec<&str> = arm
+                .joints
+                .iter()
+                .map(|&j| model.joints()[j].name.as_str())
+                .collect();
+            for &j in &arm.joints {
+                in_arm[j] = true;
+            }
+            groups.push(JointGroup {
+                label: arm_label(&names, i),
+                joints: arm.joints.clone(),
+                tip: Some((arm.tip_body, arm.tip_frame)),
+            });
+        }
+        let others: Vec<usize> = (0..model.dof()).filter(|&j| !in_arm[j]).collect();
+        if !others.is_empty() {
+            groups.push(JointGroup {
+                label: "other_joints".to_string(),
+                joints: others,
+                tip: None,
+            });
+        }
+        let mut csv = BufWriter::new(File::create(out_dir.join("trajectory.csv"))?);
+        let mut header = String::from("t [s]");
+        for joint in model.joints() {
+            let (pos, vel, eff) = units(joint.kind);
+            let n = &joint.name;
+            header.push_str(&format!(
+                ",{n}.q [{pos}],{n}.q_d [{pos}],{n}.error [{pos}],{n}.qd [{vel}],{n}.tau [{eff}]"
+            ));
+        }
+        writeln!(csv, "{header}")?;
+        let n = model.dof();
+        let arms = groups.iter().filter(|g| g.tip.is_some()).count();
+        let nb = model.bodies().len();
+        Ok(RunRecorder {
+            out_dir: out_dir.to_path_buf(),
+            model: model.clone(),
+            groups,
+            csv,
+            stride: (periods + 1).div_ceil(MAX_PLOT_SAMPLES).max(1),
+            time: Vec::new(),
+            q: vec![Vec::new(); n],
+            q_desired: vec![Vec::new(); n],
+            mass_estimates: vec![Vec::new(); n],
+            rotor_estimates: vec![Vec::new(); n],
+            coulomb_estimates: vec![Vec::new(); n],
+            tip_actual: (0..arms).map(|_| [Vec::new(), Vec::new()]).collect(),
+            tip_desired: (0..arms).map(|_| [Vec::new(), Vec::new()]).collect(),
+            placements: vec![Transform::identity(); nb],
+            world: vec![Transform::identity(); nb],
+            desired_q: vec![0.0; n],
+            line: String::with_capacity(64 * (n + 1)),
+        })
+    }
+
+    /// Records one control step: a CSV row always, plot samples every few steps.
+    pub fn record(&mut self, r: &StepRecord<'_>) -> std::io::Result<()> {
+        use std::fmt::Write as _;
+        self.line.clear();
+        let _ = write!(self.line, "{}", r.time);
+        for j in 0..r.q.len() {
+            let qd_des = r.desired[j].position;
+            let _ = write!(
+                self.line,
+                ",{},{},{},{},{}",
+                r.q[j],
+                qd_des,
+                qd_des - r.q[j],
+                r.qd[j],
+                r.tau[j]
+            );
+        }
+        self.line.push('\n');
+        self.csv.write_all(self.line.as_bytes())?;
+        if r.step % self.stride != 0 {
+            return Ok(());
+        }
+        self.time.push(r.time);
+        let controller: &VdcController = r.controller;
+        let p = controller.parameters_per_body();
+        let estimates = &controller.parameters().estimate;
+        for j in 0..r.q.len() {
+            self.q[j].push(r.q[j]);
+            self.q_desired[j].push(r.desired[j].position);
+            self.desired_q[j] = r.desired[j].position;
+            // The first body parameter is the mass in both parameterizations.
+            self.mass_estimates[j].push(estimates[j * p]);
+            let a = controller.actuator_offset(j);
+            self.rotor_estimates[j].push(estimates[a]);
+            self.coulomb_estimates[j].push(estimates[a + 1]);
+        }
+        let desired = std::mem::take(&mut self.desired_q);
+        for (pass, joints) in [(0, r.q), (1, desired.as_slice())] {
+            update_placements(&self.model, joints, &mut self.placements);
+            update_world_poses(
+                &self.model,
+                &self.placements,
+                &Transform::identity(),
+                &mut self.world,
+            );
+            let mut arm = 0;
+            for g in &self.groups {
+                let Some((body, frame)) = g.tip else { continue };
+                let pose = self.world[body].compose(&self.model.frames()[frame].placement);
+                let target = if pass == 0 {
+                    &mut self.tip_actual[arm]
+                } else {
+                    &mut self.tip_desired[arm]
+                };
+                target[0].push(pose.translation.x);
+                target[1].push(pose.translation.y);
+                arm += 1;
+            }
+        }
+        self.desired_q = desired;
+        Ok(())
+    }
+
+    /// Flushes the CSV to disk.
+    pub fn flush(&mut self) -> std::io::Result<()> {
+        self.csv.flush()
+    }
+
+    /// Flushes the CSV and draws every figure; returns the figure stems written.
+    pub fn finish(
+        &mut self,
+        controller: &VdcController,
+    ) -> Result<Vec<String>, crate::error::CliError> {
+        self.csv.flush().map_err(crate::error::CliError::Write)?;
+        let mut stems = Vec::new();
+        let nominal = controller.nominal_parameters();
+        let p = controller.parameters_per_body();
+        let mut arm = 0;
+        for g in &self.groups {
+            let (pos, _, _) = units(self.model.joints()[g.joints[0]].kind);
+            let names: Vec<&str> = g
+                .joints
+                .iter()
+                .map(|&j| self.model.joints()[j].name.as_str())
+                .collect();
+            let errors: Vec<Vec<f64>> = g
+                .joints
+                .iter()
+                .map(|&j| {
+                    self.q_desired[j]
+                        .iter()
+                        .zip(&self.q[j])
+                        .map(|(d, a)| d - a)
+                        .collect()
+                })
+                .collect();
+            let titles: Vec<String> = names
+                .iter()
+                .map(|n| format!("{n}: desired and actual"))
+                .collect();
+            let y_label = format!("q [{pos}]");
+            let tracking: Vec<Chart> = g
+                .joints
+                .iter()
+                .enumerate()
+                .map(|(k, &j)| {
+                    Chart::new(
+                        &titles[k],
+                        "t [s]",
+                        &y_label,
+                        vec![
+                            Series::dashed("desired q_d", &self.time, &self.q_desired[j]),
+                            Series::solid("actual q", &self.time, &self.q[j]),
+                        ],
+                    )
+                })
+                .collect();
+            let stem = format!("tracking_{}", g.label);
+            write_figure(&self.out_dir, &stem, &tracking)?;
+            stems.push(stem);
+            let error_titles: Vec<String> = names
+                .iter()
+                .map(|n| format!("{n}: tracking error q_d - q"))
+                .collect();
+            let error_label = format!("error [{pos}]");
+            let error_charts: Vec<Chart> = (0..g.joints.len())
+                .map(|k| {
+                    Chart::new(
+                        &error_titles[k],
+                        "t [s]",
+                        &error_label,
+                        vec![Series::solid(names[k], &self.time, &errors[k])],
+                    )
+                })
+                .collect();
+            let stem = format!("errors_{}", g.label);
+            write_figure(&self.out_dir, &stem, &error_charts)?;
+            stems.push(stem);
+
+            // Parameter estimates: body masses, rotor inertias, Coulomb levels, with the true values dashed.
+            let flat = |values: f64| vec![values; self.time.len()];
+            let truths: Vec<[Vec<f64>; 3]> = g
+                .joints
+                .iter()
+                .map(|&j| {
+                    let a = controller.actuator_offset(j);
+                    [flat(nominal[j * p]), flat(nominal[a]), flat(nominal[a + 1])]
+                })
+                .collect();
+            let labels: Vec<[String; 2]> = names
+                .iter()
+                .map(|n| [format!("{n} estimate"), format!("{n} true")])
+                .collect();
+            let mut panels = Vec::new();
+            for (which, title, unit) in [
+                (0, "mass of the body each joint drives", "m [kg]"),
+                (1, "rotor inertia", "I_m [kg·m²]"),
+                (2, "Coulomb friction", "k_c [N·m]"),
+            ] {
+                let mut series = Vec::new();
+                for (k, &j) in g.joints.iter().enumerate() {
+                    let estimate = match which {
+                        0 => &self.mass_estimates[j],
+                        1 => &self.rotor_estimates[j],
+                        _ => &self.coulomb_estimates[j],
+                    };
+                    series.push(Series::solid(&labels[k][0], &self.time, estimate));
+                    series.push(Series::dashed(&labels[k][1], &self.time, &truths[k][which]));
+                }
+                panels.push(Chart::new(title, "t [s]", unit, series));
+            }
+            let stem = format!("parameters_{}", g.label);
+            write_figure(&self.out_dir, &stem, &panels)?;
+            stems.push(stem);
+            if g.tip.is_some() {
+                arm += 1;
+            }
+        }
+        if arm > 0 {
+            let labels: Vec<[String; 2]> = self
+                .groups
+                .iter()
+                .filter(|g| g.tip.is_some())
+                .map(|g| {
+                    [
+                        format!("{} desired", g.label),
+                        format!("{} actual", g.label),
+                    ]
+                })
+                .collect();
+            let mut series = Vec::new();
+            for (k, label) in labels.iter().enumerate() {
+                series.push(Series::dashed(
+                    &label[0],
+                    &self.tip_desired[k][0],
+                    &self.tip_desired[k][1],
+                ));
+                series.push(Series::solid(
+                    &label[1],
+                    &self.tip_actual[k][0],
+                    &self.tip_actual[k][1],
+                ));
+            }
+            let chart = Chart::new(
+                "end-effector paths in the base x-y plane",
+                "x [m]",
+                "y [m]",
+                series,
+            )
+            .with_equal_aspect();
+            let square = FigureOptions {
+                width: 900,
+                panel_height: 760,
+            };
+            write_figure_with(&self.out_dir, "end_effector_paths", &[chart], &square)?;
+            stems.push("end_effector_paths".to_string());
+        }
+        Ok(stems)
+    }
+}
+
+/// The `summary.json` document.
+pub fn summary_json(
+    robot: &str,
+    scenario: &str,
+    model: &Model,
+    adaptive: bool,
+    duration: f64,
+    control_rate: f64,
+    summary: &SimulationSummary,
+    wall_time_s: f64,
+) -> Value {
+    let mut joints = Map::new();
+    for (joint, s) in model.joints().iter().zip(&summary.joints) {
+        joints.insert(
+            joint.name.clone(),
+            json!({
+                "rms_error": s.rms_error,
+                "max_abs_error": s.max_abs_error,
+                "max_abs_error_tail": s.max_abs_error_tail,
+                "max_abs_torque": s.max_abs_torque,
+            }),
+        );
+    }
+    let stability = match &summary.stability {
+        Some(s) => json!({
+            "nu_initial": s.nu_initial,
+            "nu_final": s.nu_final,
+            "nu_max": s.nu_max,
+            "max_step_increase": s.max_step_increase,
+            "max_step_increase_absolute": s.max_step_increase_absolute,
+            "max_cut_mismatch": s.max_cut_mismatch,
+            "max_abs_power_flow": s.max_abs_power_flow,
+            "steps": s.steps,
+        }),
+        None => Value::Null,
+    };
+    json!({
+        "robot": robot,
+        "scenario": scenario,
+        "adaptive": adaptive,
+        "duration": duration,
+        "control_rate": control_rate,
+        "steps": summary.steps,
+        "wall_time_s": wall_time_s,
+        "joints": joints,
+        "stability": stability,
+    })
+}

@@ -1,0 +1,448 @@
+//! Scenario files: a TOML description of one closed-loop experiment — robot, timing, gravity, controller
+//! gains, adaptation, actuators, and per joint the desired trajectory and overrides.
+//!
+//! Paths are resolved from the scenario file's folder. Unknown keys, unknown joint names, bad expressions
+//! and impossible values are errors that name the file and the key.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use serde::Deserialize;
+use thiserror::Error;
+use vdc_dynamics::trajectory::{ConstantTrajectory, ExpressionTrajectory, JointTrajectory};
+use vdc_dynamics::{
+    Actuator, BoundRule, ControllerSettings, JointGains, Parameterization, Robot,
+    SimulationSettings,
+};
+use vdc_graph::Model;
+
+/// A scenario that cannot be used.
+#[derive(Debug, Error)]
+pub enum ScenarioError {
+    /// The file could not be read.
+    #[error("{file}: cannot read: {message}")]
+    Read {
+        /// The scenario file.
+        file: String,
+        /// What the operating system said.
+        message: String,
+    },
+    /// Not valid TOML, an unknown key, or a value of the wrong type.
+    #[error("{file}: {message}")]
+    Syntax {
+        /// The scenario file.
+        file: String,
+        /// The parser's message (names the key and the line).
+        message: String,
+    },
+    /// A value that has the right type but cannot be used.
+    #[error("{file}: {key}: {message}")]
+    Value {
+        /// The scenario file.
+        file: String,
+        /// The key, e.g. `controller.lambda` or `joints.left_joint1.desired`.
+        key: String,
+        /// What is wrong.
+        message: String,
+    },
+    /// The robot named by the scenario is unusable.
+    #[error("{file}: robot: {source}")]
+    Robot {
+        /// The scenario file.
+        file: String,
+        /// The robot's error.
+        source: vdc_graph::GraphError,
+    },
+}
+
+/// A diagonal gain given as one number or as its 6 entries.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(untagged)]
+enum Gain6 {
+    Scalar(f64),
+    Diagonal(Vec<f64>),
+}
+
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ControllerSection {
+    lambda: Option<f64>,
+    k_joint: Option<f64>,
+    k_body: Option<Gain6>,
+    parameterization: Option<String>,
+    coulomb_smoothing: Option<f64>,
+    viscous: Option<bool>,
+}
+
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct AdaptationSection {
+    enabled: Option<bool>,
+    initial_fraction: Option<f64>,
+    lower_fraction: Option<f64>,
+    upper_fraction: Option<f64>,
+    rho: Option<f64>,
+    rho_body: Option<f64>,
+    rho_joint: Option<f64>,
+}
+
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ActuatorSection {
+    rotor_inertia: Option<f64>,
+    coulomb: Option<f64>,
+    viscous: Option<f64>,
+    coulomb_smoothing: Option<f64>,
+}
+
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct JointSection {
+    desired: Option<String>,
+    initial: Option<f64>,
+    initial_velocity: Option<f64>,
+    lambda: Option<f64>,
+    k_joint: Option<f64>,
+    k_body: Option<Gain6>,
+    rho_body: Option<f64>,
+    rho_joint: Option<f64>,
+    rotor_inertia: Option<f64>,
+    coulomb: Option<f64>,
+    viscous: Option<f64>,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ScenarioFile {
+    robot: String,
+    name: Option<String>,
+    duration: f64,
+    control_rate: f64,
+    plant_substeps: Option<i64>,
+    gravity: Option<Vec<f64>>,
+    #[serde(default)]
+    controller: ControllerSection,
+    #[serde(default)]
+    adaptation: AdaptationSection,
+    #[serde(default)]
+    actuators: ActuatorSection,
+    #[serde(default)]
+    joints: BTreeMap<String, JointSection>,
+}
+
+/// A loaded, checked scenario: everything needed to build the plant, the controller and the run.
+#[derive(Debug)]
+pub struct Scenario {
+    /// The scenario file.
+    pub file: PathBuf,
+    /// A label for reports (the `name` key, or the file stem).
+    pub name: String,
+    /// The robot file, resolved.
+    pub robot_file: PathBuf,
+    /// The true robot (plant): URDF inertias, scenario actuators and gravity.
+    pub plant: Robot,
+    /// Controller settings.
+    pub controller: ControllerSettings,
+    /// Desired trajectory of every joint, in model order.
+    pub trajectories: Vec<Box<dyn JointTrajectory>>,
+    /// Initial positions, model order.
+    pub initial_q: Vec<f64>,
+    /// Initial velocities, model order.
+    pub initial_qd: Vec<f64>,
+    /// Timing of the run.
+    pub simulation: SimulationSettings,
+}
+
+impl Scenario {
+    /// Reads and checks a scenario file.
+    pub fn load(path: &Path) -> Result<Scenario, ScenarioError> {
+        let file = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|e| ScenarioError::Read {
+            file: file.clone(),
+            message: e.to_string(),
+        })?;
+        let raw: ScenarioFile = toml::from_str(&text).map_err(|e| ScenarioError::Syntax {
+            file: file.clone(),
+            message: toml_message(&e),
+        })?;
+        let base = path.parent().unwrap_or(Path::new("."));
+        build(raw, path, base)
+    }
+}
+
+/// The TOML error on one line: the parser's message, then where.
+fn toml_message(e: &toml::de::Error) -> String {
+    let mut message = e.message().trim().to_string();
+    if let Some(span) = e.span() {
+        message.push_str(&format!(" (at byte {})", span.start));
+    }
+    crate::error::one_line(&message)
+}
+
+struct Checker<'a> {
+    file: &'a str,
+}
+
+impl Checker<'_> {
+    fn error(&self, key: &str, message: impl Into<String>) -> ScenarioError {
+        ScenarioError::Value {
+            file: self.file.to_string(),
+            key: key.to_string(),
+            message: message.into(),
+        }
+    }
+
+    fn finite(&self, key: &str, value: f64) -> Result<f64, ScenarioError> {
+        if value.is_finite() {
+            Ok(value)
+        } else {
+            Err(self.error(key, format!("{value} is not a finite number")))
+        }
+    }
+
+    fn positive(&self, key: &str, value: f64) -> Result<f64, ScenarioError> {
+        let value = self.finite(key, value)?;
+        if value > 0.0 {
+            Ok(value)
+        } else {
+            Err(self.error(key, format!("{value} must be positive")))
+        }
+    }
+
+    fn non_negative(&self, key: &str, value: f64) -> Result<f64, ScenarioError> {
+        let value = self.finite(key, value)?;
+        if value >= 0.0 {
+            Ok(value)
+        } else {
+            Err(self.error(key, format!("{value} must not be negative")))
+        }
+    }
+
+    fn gain6(&self, key: &str, gain: &Gain6) -> Result<[f64; 6], ScenarioError> {
+        let values = match gain {
+            Gain6::Scalar(k) => [*k; 6],
+            Gain6::Diagonal(list) => <[f64; 6]>::try_from(list.as_slice()).map_err(|_| {
+                self.error(
+                    key,
+                    format!(
+                        "give one number or a list of 6 (got {} entries)",
+                        list.len()
+                    ),
+                )
+            })?,
+        };
+        for v in values {
+            self.non_negative(key, v)?;
+        }
+        Ok(values)
+    }
+}
+
+fn build(raw: ScenarioFile, path: &Path, base: &Path) -> Result<Scenario, ScenarioError> {
+    let file = path.display().to_string();
+    let check = Checker { file: &file };
+    let duration = check.positive("duration", raw.duration)?;
+    let control_rate = check.positive("control_rate", raw.control_rate)?;
+    if duration * control_rate > 1e8 {
+        return Err(check.error(
+            "duration",
+            format!("{duration} s at {control_rate} Hz is more than 1e8 control steps"),
+        ));
+    }
+    let plant_substeps = match raw.plant_substeps {
+        None => 2,
+        Some(n) if (1..=1000).contains(&n) => n as usize,
+        Some(n) => return Err(check.error("plant_substeps", format!("{n} must be in 1..=1000"))),
+    };
+    let gravity = match raw.gravity {
+        None => vdc_dynamics::robot::EARTH_GRAVITY,
+        Some(g) => {
+            let g = <[f64; 3]>::try_from(g.as_slice())
+                .map_err(|_| check.error("gravity", format!("needs 3 numbers, got {}", g.len())))?;
+            for v in g {
+                check.finite("gravity", v)?;
+            }
+            g
+        }
+    };
+    let robot_file = base.join(&raw.robot);
+    let model = Model::from_urdf_file(&robot_file).map_err(|source| ScenarioError::Robot {
+        file: file.clone(),
+        source,
+    })?;
+    for name in raw.joints.keys() {
+        if model.joint_index(name).is_err() {
+            return Err(check.error(
+                &format!("joints.{name}"),
+                format!(
+                    "robot '{}' has no movable joint named '{name}'",
+                    model.name()
+                ),
+            ));
+        }
+    }
+
+    // Controller defaults.
+    let c = &raw.controller;
+    let lambda = check.positive("controller.lambda", c.lambda.unwrap_or(10.0))?;
+    let k_joint = check.non_negative("controller.k_joint", c.k_joint.unwrap_or(50.0))?;
+    let k_body = match &c.k_body {
+        Some(g) => check.gain6("controller.k_body", g)?,
+        None => [100.0; 6],
+    };
+    let parameterization = match c.parameterization.as_deref() {
+        None | Some("zhu13") => Parameterization::Zhu13,
+        Some("physical10") => Parameterization::Physical10,
+        Some(other) => {
+            return Err(check.error(
+                "controller.parameterization",
+                format!("'{other}' is not one of 'zhu13', 'physical10'"),
+            ));
+        }
+    };
+    let a = &raw.adaptation;
+    let rho = check.non_negative("adaptation.rho", a.rho.unwrap_or(1.0))?;
+    let rho_body = check.non_negative("adaptation.rho_body", a.rho_body.unwrap_or(rho))?;
+    let rho_joint = check.non_negative("adaptation.rho_joint", a.rho_joint.unwrap_or(rho))?;
+    let bounds = BoundRule {
+        initial_fraction: check.finite(
+            "adaptation.initial_fraction",
+            a.initial_fraction.unwrap_or(1.0),
+        )?,
+        lower_fraction: check
+            .non_negative("adaptation.lower_fraction", a.lower_fraction.unwrap_or(0.1))?,
+        upper_fraction: check.positive(
+            "adaptation.upper_fraction",
+            a.upper_fraction.unwrap_or(10.0),
+        )?,
+    };
+    bounds
+        .validate()
+        .map_err(|e| check.error("adaptation", e.to_string()))?;
+    let act = &raw.actuators;
+    let default_actuator = Actuator {
+        rotor_inertia: check
+            .non_negative("actuators.rotor_inertia", act.rotor_inertia.unwrap_or(0.0))?,
+        coulomb: check.non_negative("actuators.coulomb", act.coulomb.unwrap_or(0.0))?,
+        viscous: check.non_negative("actuators.viscous", act.viscous.unwrap_or(0.0))?,
+        coulomb_smoothing: check.non_negative(
+            "actuators.coulomb_smoothing",
+            act.coulomb_smoothing.unwrap_or(0.01),
+        )?,
+    };
+    let coulomb_smoothing = check.non_negative(
+        "controller.coulomb_smoothing",
+        c.coulomb_smoothing
+            .unwrap_or(default_actuator.coulomb_smoothing),
+    )?;
+
+    let n = model.dof();
+    let mut gains = Vec::with_capacity(n);
+    let mut actuators = Vec::with_capacity(n);
+    let mut trajectories: Vec<Box<dyn JointTrajectory>> = Vec::with_capacity(n);
+    let mut initial_q = Vec::with_capacity(n);
+    let mut initial_qd = Vec::with_capacity(n);
+    let empty = JointSection::default();
+    for joint in model.joints() {
+        let name = &joint.name;
+        let section = raw.joints.get(name).unwrap_or(&empty);
+        let key = |k: &str| format!("joints.{name}.{k}");
+        gains.push(JointGains {
+            lambda: match section.lambda {
+                Some(v) => check.positive(&key("lambda"), v)?,
+                None => lambda,
+            },
+            k_joint: match section.k_joint {
+                Some(v) => check.non_negative(&key("k_joint"), v)?,
+                None => k_joint,
+            },
+            k_body: match &section.k_body {
+                Some(g) => check.gain6(&key("k_body"), g)?,
+                None => k_body,
+            },
+            rho_body: match section.rho_body {
+                Some(v) => check.non_negative(&key("rho_body"), v)?,
+                None => rho_body,
+            },
+            rho_joint: match section.rho_joint {
+                Some(v) => check.non_negative(&key("rho_joint"), v)?,
+                None => rho_joint,
+            },
+        });
+        actuators.push(Actuator {
+            rotor_inertia: match section.rotor_inertia {
+                Some(v) => check.non_negative(&key("rotor_inertia"), v)?,
+                None => default_actuator.rotor_inertia,
+            },
+            coulomb: match section.coulomb {
+                Some(v) => check.non_negative(&key("coulomb"), v)?,
+                None => default_actuator.coulomb,
+            },
+            viscous: match section.viscous {
+                Some(v) => check.non_negative(&key("viscous"), v)?,
+                None => default_actuator.viscous,
+            },
+            coulomb_smoothing: default_actuator.coulomb_smoothing,
+        });
+        let desired: Option<ExpressionTrajectory> = match &section.desired {
+            Some(text) => Some(
+                ExpressionTrajectory::parse(text)
+                    .map_err(|e| check.error(&key("desired"), e.to_string()))?,
+            ),
+            None => None,
+        };
+        let start = desired.as_ref().map(|d| d.evaluate(0.0));
+        let q0 = match section.initial {
+            Some(v) => check.finite(&key("initial"), v)?,
+            None => start.map_or(0.0, |s| s.position),
+        };
+        let qd0 = match section.initial_velocity {
+            Some(v) => check.finite(&key("initial_velocity"), v)?,
+            None => start.map_or(0.0, |s| s.velocity),
+        };
+        initial_q.push(q0);
+        initial_qd.push(qd0);
+        trajectories.push(match desired {
+            Some(d) => Box::new(d),
+            None => Box::new(ConstantTrajectory(q0)),
+        });
+    }
+    let mut plant = Robot::new(model)
+        .with_gravity(gravity)
+        .map_err(|e| check.error("gravity", e.to_string()))?;
+    for (j, actuator) in actuators.into_iter().enumerate() {
+        let name = plant.model().joints()[j].name.clone();
+        plant = plant
+            .with_actuator(&name, actuator)
+            .map_err(|e| check.error(&format!("joints.{name}"), e.to_string()))?;
+    }
+    let controller = ControllerSettings {
+        gains,
+        parameterization,
+        adaptive: a.enabled.unwrap_or(true),
+        bounds,
+        coulomb_smoothing,
+        viscous: c.viscous.unwrap_or(false),
+    };
+    let name = raw.name.unwrap_or_else(|| {
+        path.file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_else(|| "scenario".to_string())
+    });
+    Ok(Scenario {
+        file: path.to_path_buf(),
+        name,
+        robot_file,
+        plant,
+        controller,
+        trajectories,
+        initial_q,
+        initial_qd,
+        simulation: SimulationSettings {
+            duration,
+            control_rate,
+            plant_substeps,
+            certify: true,
+        },
+    })
+}
