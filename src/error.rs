@@ -73,7 +73,7 @@ pub enum CliError {
         /// The line number, from 1.
         line: usize,
         /// What is wrong with the line.
-        error: LineError,
+        error: Box<LineError>,
     },
 }
 

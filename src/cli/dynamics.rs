@@ -182,7 +182,7 @@ impl<'a> Evaluator<'a> {
             let line_error = |error: LineError| CliError::InputLine {
                 input: input.to_string(),
                 line: line_number,
-                error,
+                error: Box::new(error),
             };
             let text = std::str::from_utf8(&buf).map_err(|_| line_error(LineError::NotText))?;
             if text.trim().is_empty() {
@@ -196,7 +196,10 @@ impl<'a> Evaluator<'a> {
     /// Parses one state and computes its result and link poses.
     fn evaluate(&mut self, text: &str) -> Result<Mode, LineError> {
         let value: Value = serde_json::from_str(text).map_err(|e| LineError::NotJson {
-            column: e.column(),
+            where_: match e.column() {
+                0 => "at the end of the line".to_string(),
+                c => format!("column {c}"),
+            },
             message: parser_message(&e),
         })?;
         let Value::Object(object) = value else {

@@ -1,0 +1,383 @@
+//! The `vdc` binary at work: `vdc dynamics` on robots no code was written against matches the reference
+//! oracle through the command line, `vdc inspect --format json` shows the paper robot's arms and
+//! U-matrices, and a 20 000-link chain loads and runs without overflowing the stack.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+use std::time::Instant;
+
+use serde_json::{Map, Value, json};
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// Runs `vdc` with `args`, feeding `stdin`; panics unless it succeeds.
+fn vdc_ok(args: &[&str], stdin: &str) -> String {
+    let out = vdc(args, stdin);
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "vdc {args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8(out.stdout).expect("UTF-8 output")
+}
+
+fn vdc(args: &[&str], stdin: &str) -> Output {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_vdc"))
+        .args(args)
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("the vdc binary runs");
+    let mut input = child.stdin.take().expect("stdin is piped");
+    // Write from a thread: a large input and a large output must not wait on each other.
+    let text = stdin.to_string();
+    let writer = std::thread::spawn(move || {
+        let _ = input.write_all(text.as_bytes());
+    });
+    let out = child.wait_with_output().expect("vdc finishes");
+    writer.join().unwrap();
+    out
+}
+
+fn read_reference(name: &str) -> Value {
+    let path = root().join("tests/data/reference").join(name);
+    // Python's JSON writer spells undefined results as NaN.
+    let text = std::fs::read_to_string(path)
+        .unwrap()
+        .replace("NaN", "null");
+    serde_json::from_str(&text).unwrap()
+}
+
+/// |ours − reference| ≤ tolerance · (1 + |reference|).
+fn assert_close(what: &str, ours: f64, reference: f64, tolerance: f64) {
+    let err = (ours - reference).abs();
+    assert!(
+        err <= tolerance * (1.0 + reference.abs()),
+        "{what}: ours {ours:.15e}, reference {reference:.15e}, error {err:.3e}"
+    );
+}
+
+fn object<'a>(value: &'a Value, what: &str) -> &'a Map<String, Value> {
+    value
+        .as_object()
+        .unwrap_or_else(|| panic!("{what}: not an object"))
+}
+
+fn number(value: &Value, what: &str) -> f64 {
+    value
+        .as_f64()
+        .unwrap_or_else(|| panic!("{what}: not a number"))
+}
+
+/// Samples of the reference checked through the command line.
+const SAMPLES: usize = 5;
+
+/// For each sample: one inverse-dynamics line (gravity, no armature: the reference's `tau`), checked
+/// with its link poses, and one forward-dynamics line (no gravity, the reference's armature: `ddq`).
+fn check_against_reference(reference_file: &str, urdf: &str) {
+    let reference = read_reference(reference_file);
+    let movable: Vec<&str> = reference["joints"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|j| j["name"].as_str().unwrap())
+        .collect();
+    let samples = &reference["samples"].as_array().unwrap()[..SAMPLES];
+    let urdf = root().join(urdf);
+    let urdf = urdf.to_str().unwrap();
+
+    let mut inverse = String::new();
+    let mut forward = String::new();
+    for sample in samples {
+        let state = |key: &str, value: &str| json!({"q": sample["q"], "qd": sample["v"], key: sample[value]});
+        inverse.push_str(&format!("{}\n", state("qdd", "a")));
+        forward.push_str(&format!("{}\n", state("tau", "tau_in")));
+    }
+    let armature = reference["armature_for_ddq"][0]
+        .as_f64()
+        .unwrap()
+        .to_string();
+    let inverse_out = vdc_ok(&["dynamics", urdf], &inverse);
+    let forward_out = vdc_ok(
+        &[
+            "dynamics",
+            urdf,
+            "--gravity",
+            "0,0,0",
+            "--armature",
+            &armature,
+        ],
+        &forward,
+    );
+
+    for (s, (sample, line)) in samples.iter().zip(inverse_out.lines()).enumerate() {
+        let what = format!("{reference_file} sample {s}");
+        let out: Value = serde_json::from_str(line).unwrap();
+        let tau = object(&out["tau"], &what);
+        // Exactly the URDF's movable joints, in the model's depth-first order.
+        let mut keys: Vec<&str> = tau.keys().map(String::as_str).collect();
+        let mut expected: Vec<&str> = movable.clone();
+        keys.sort_unstable();
+        expected.sort_unstable();
+        assert_eq!(keys, expected, "{what}: tau keys");
+        for (name, value) in tau {
+            let theirs = number(&sample["tau"][name], &what);
+            assert_close(
+                &format!("{what} tau[{name}]"),
+                number(value, &what),
+                theirs,
+                1e-8,
+            );
+        }
+        let links = object(&out["links"], &what);
+        let frames = object(&sample["frames"], &what);
+        assert_eq!(links.len(), frames.len(), "{what}: every link is reported");
+        for (name, pose) in frames {
+            let ours = &links
+                .get(name)
+                .unwrap_or_else(|| panic!("{what}: link {name} missing"));
+            for i in 0..3 {
+                let p = format!("{what} link {name} p[{i}]");
+                assert_close(
+                    &p,
+                    number(&ours["p"][i], &p),
+                    number(&pose["p"][i], &p),
+                    1e-9,
+                );
+                for k in 0..3 {
+                    let r = format!("{what} link {name} R[{i}][{k}]");
+                    assert_close(
+                        &r,
+                        number(&ours["R"][i][k], &r),
+                        number(&pose["R"][i][k], &r),
+                        1e-9,
+                    );
+                }
+            }
+        }
+    }
+    assert_eq!(inverse_out.lines().count(), SAMPLES);
+
+    for (s, (sample, line)) in samples.iter().zip(forward_out.lines()).enumerate() {
+        let what = format!("{reference_file} sample {s} forward");
+        let out: Value = serde_json::from_str(line).unwrap();
+        let qdd = object(&out["qdd"], &what);
+        assert_eq!(qdd.len(), movable.len(), "{what}: qdd keys");
+        for (name, value) in qdd {
+            let theirs = number(&sample["ddq"][name], &what);
+            assert_close(
+                &format!("{what} qdd[{name}]"),
+                number(value, &what),
+                theirs,
+                1e-8,
+            );
+        }
+    }
+    assert_eq!(forward_out.lines().count(), SAMPLES);
+}
+
+#[test]
+fn dynamics_matches_the_reference_on_the_legged_manipulator() {
+    check_against_reference(
+        "ref_legged_manipulator.json",
+        "robots/legged_manipulator/robot.urdf",
+    );
+}
+
+#[test]
+fn dynamics_matches_the_reference_on_tiago() {
+    check_against_reference("ref_tiago.json", "tests/data/urdf/tiago.urdf");
+}
+
+#[test]
+fn dynamics_output_follows_the_model_order_and_reads_files() {
+    let urdf = root().join("robots/dual_arm_3link/robot.urdf");
+    let urdf = urdf.to_str().unwrap();
+    // Keys in a shuffled order in, model order out; blank lines skipped; an input file works like stdin.
+    let line = r#"{"qdd": {"right_joint3": 0, "left_joint1": 1, "left_joint2": 0, "left_joint3": 0, "right_joint1": 0, "right_joint2": 0},
+    "qd": {"left_joint1": 0, "left_joint2": 0, "left_joint3": 0, "right_joint1": 0, "right_joint2": 0, "right_joint3": 0},
+    "q": {"left_joint1": 0, "left_joint2": 0, "left_joint3": 0, "right_joint1": 0, "right_joint2": 0, "right_joint3": 0}}"#
+        .replace('\n', " ");
+    let input = format!("\n{line}\n   \n{line}\n");
+    let from_stdin = vdc_ok(&["dynamics", urdf], &input);
+    let path = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("two_states.jsonl");
+    std::fs::write(&path, &input).unwrap();
+    let from_file = vdc_ok(&["dynamics", urdf, "--input", path.to_str().unwrap()], "");
+    assert_eq!(from_stdin, from_file);
+    let lines: Vec<&str> = from_stdin.lines().collect();
+    assert_eq!(lines.len(), 2);
+    assert!(
+        lines[0].starts_with(r#"{"tau":{"left_joint1":"#),
+        "{}",
+        lines[0]
+    );
+    let order: Vec<&str> = [
+        "left_joint1",
+        "left_joint2",
+        "left_joint3",
+        "right_joint1",
+        "right_joint2",
+        "right_joint3",
+        "\"links\"",
+        "\"base\"",
+        "\"left_link1\"",
+        "\"left_tool\"",
+        "\"right_link1\"",
+        "\"right_tool\"",
+    ]
+    .to_vec();
+    let positions: Vec<usize> = order
+        .iter()
+        .map(|k| lines[0].find(k).unwrap_or_else(|| panic!("{k} missing")))
+        .collect();
+    assert!(positions.windows(2).all(|w| w[0] < w[1]), "{positions:?}");
+    // From rest, q̈ = e_1: τ_1 is the arm's inertia about joint 1. Links of 10 kg, 0.5 m, I_o = 1 kg·m²,
+    // mass centres at 0.25, 0.75, 1.25 m: 3 + 10 (0.25² + 0.75² + 1.25²) = 24.875 kg·m².
+    let out: Value = serde_json::from_str(lines[0]).unwrap();
+    assert_close(
+        "tau[left_joint1]",
+        number(&out["tau"]["left_joint1"], "tau"),
+        24.875,
+        1e-12,
+    );
+    // The arm is stretched along x: the tool sits 1.5 m out from the left root at y = 0.25.
+    let tool = &out["links"]["left_tool"]["p"];
+    assert_eq!(tool, &json!([1.5, 0.25, 0.0]));
+}
+
+#[test]
+fn inspect_json_shows_two_arms_and_geometric_u_matrices() {
+    let urdf = root().join("robots/dual_arm_3link/robot.urdf");
+    let text = vdc_ok(
+        &[
+            "inspect",
+            urdf.to_str().unwrap(),
+            "--format",
+            "json",
+            "--q",
+            "left_joint2=0.5",
+        ],
+        "",
+    );
+    let doc: Value = serde_json::from_str(&text).unwrap();
+    assert_eq!(
+        doc["arms"],
+        json!([
+            ["left_joint1", "left_joint2", "left_joint3"],
+            ["right_joint1", "right_joint2", "right_joint3"]
+        ])
+    );
+    assert_eq!(doc["joints"].as_array().unwrap().len(), 6);
+    let joint = &doc["joints"][1];
+    assert_eq!(joint["name"], "left_joint2");
+    assert_eq!(joint["type"], "revolute");
+    assert_eq!(joint["axis"], json!([0.0, 0.0, 1.0]));
+    assert_eq!(joint["parent_body"], "left_link1");
+    let u = doc["u_matrices"].as_array().unwrap();
+    let find = |from: &str, to: &str| -> Vec<Vec<f64>> {
+        let entry = u
+            .iter()
+            .find(|m| m["from"] == from && m["to"] == to)
+            .unwrap_or_else(|| panic!("^{from}U_{to} missing"));
+        serde_json::from_value(entry["matrix"].clone()).unwrap()
+    };
+    // Across joint 2 at q = 0.5: the rotation about z, on both diagonal blocks.
+    let across = find("T_left_joint2", "B_left_joint2");
+    let (s, c) = 0.5f64.sin_cos();
+    for (r, cc, value) in [(0, 0, c), (0, 1, -s), (1, 0, s), (1, 1, c), (2, 2, 1.0)] {
+        assert_close("rotation block", across[r][cc], value, 1e-15);
+        assert_close("rotation block", across[r + 3][cc + 3], value, 1e-15);
+    }
+    // Along link 1 to joint 2 (0.5 m along x): the lever (r ×) in the lower-left block.
+    let along = find("B_left_joint1", "T_left_joint2");
+    assert_eq!(along[5][1], 0.5);
+    assert_eq!(along[4][2], -0.5);
+    // Text and DOT formats run as well.
+    let listing = vdc_ok(&["inspect", urdf.to_str().unwrap()], "");
+    assert!(listing.contains("^{T_left_joint2}U_{B_left_joint2}"));
+    let dot = vdc_ok(&["inspect", urdf.to_str().unwrap(), "--format", "dot"], "");
+    assert!(dot.starts_with("digraph"));
+}
+
+/// A serial chain of `n` links with alternating joint axes and small masses, as URDF text.
+fn chain_urdf(n: usize) -> String {
+    let mut s = String::from("<?xml version=\"1.0\"?>\n<robot name=\"chain\">\n");
+    let inertial = "<inertial><origin xyz=\"0.005 0 0\"/><mass value=\"0.01\"/><inertia ixx=\"1e-6\" ixy=\"0\" ixz=\"0\" iyy=\"1e-6\" iyz=\"0\" izz=\"1e-6\"/></inertial>";
+    s.push_str("  <link name=\"l0\"/>\n");
+    for i in 1..=n {
+        s.push_str(&format!("  <link name=\"l{i}\">{inertial}</link>\n"));
+        let axis = ["1 0 0", "0 1 0", "0 0 1"][i % 3];
+        s.push_str(&format!(
+            "  <joint name=\"j{i}\" type=\"revolute\"><parent link=\"l{}\"/><child link=\"l{i}\"/><origin xyz=\"0.01 0 0\"/><axis xyz=\"{axis}\"/><limit lower=\"-3\" upper=\"3\" effort=\"10\" velocity=\"1\"/></joint>\n",
+            i - 1
+        ));
+    }
+    s.push_str("</robot>\n");
+    s
+}
+
+fn chain_state(n: usize, last: &str) -> String {
+    let map = |v: f64| {
+        let items: Vec<String> = (1..=n).map(|i| format!("\"j{i}\":{v}")).collect();
+        format!("{{{}}}", items.join(","))
+    };
+    format!(
+        "{{\"q\":{},\"qd\":{},\"{last}\":{}}}\n",
+        map(0.001),
+        map(0.01),
+        map(0.1)
+    )
+}
+
+#[test]
+fn a_20000_link_chain_loads_and_runs() {
+    const N: usize = 20_000;
+    let started = Instant::now();
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR"));
+    let path: PathBuf = dir.join("chain_20000.urdf");
+    std::fs::write(&path, chain_urdf(N)).unwrap();
+    let urdf = path.to_str().unwrap();
+
+    let input = format!("{}{}", chain_state(N, "qdd"), chain_state(N, "tau"));
+    let out = vdc_ok(&["dynamics", urdf], &input);
+    let lines: Vec<&str> = out.lines().collect();
+    assert_eq!(lines.len(), 2);
+    for (line, key) in lines.iter().zip(["tau", "qdd"]) {
+        let v: Value = serde_json::from_str(line).unwrap();
+        let values = object(&v[key], key);
+        assert_eq!(values.len(), N);
+        assert!(
+            values
+                .values()
+                .all(|x| x.as_f64().is_some_and(f64::is_finite))
+        );
+        assert_eq!(object(&v["links"], "links").len(), N + 1);
+    }
+
+    let json = vdc_ok(&["inspect", urdf, "--format", "json"], "");
+    let doc: Value = serde_json::from_str(&json).unwrap();
+    assert_eq!(doc["joints"].as_array().unwrap().len(), N);
+    assert_eq!(doc["arms"].as_array().unwrap().len(), 1);
+    assert_eq!(doc["arms"][0].as_array().unwrap().len(), N);
+    assert_eq!(doc["u_matrices"].as_array().unwrap().len(), 2 * N);
+    let elapsed = started.elapsed().as_secs_f64();
+    assert!(elapsed < 60.0, "the chain took {elapsed:.1} s");
+}
+
+#[test]
+fn help_and_version_succeed() {
+    let help = vdc_ok(&["--help"], "");
+    for command in ["inspect", "dynamics"] {
+        assert!(help.contains(command), "{help}");
+    }
+    let version = vdc_ok(&["--version"], "");
+    assert!(version.starts_with("vdc "));
+    let help = vdc_ok(&["dynamics", "--help"], "");
+    assert!(help.contains("--gravity") && help.contains("--armature") && help.contains("--input"));
+    assert!(Path::new(env!("CARGO_BIN_EXE_vdc")).exists());
+}
