@@ -22,9 +22,9 @@ pub struct InspectArgs {
     /// Output format: a readable listing, JSON, or a Graphviz DOT graph.
     #[arg(long, value_enum, default_value_t = Format::Text)]
     pub format: Format,
-    /// Joint coordinates for the U-matrices, as NAME=VALUE (rad or m); repeat the option or separate
-    /// with commas. Joints not named are at 0.
-    #[arg(long = "q", value_name = "NAME=VALUE", num_args = 1.., value_delimiter = ',')]
+    /// Joint coordinates for the U-matrices, as NAME=VALUE (rad or m); repeat the option
+    /// (`--q a=0.1 --q b=0.2`) or separate with commas (`--q a=0.1,b=0.2`). Joints not named are at 0.
+    #[arg(long = "q", value_name = "NAME=VALUE", value_delimiter = ',')]
     pub q: Vec<String>,
 }
 
