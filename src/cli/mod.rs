@@ -4,6 +4,7 @@
 //! Every failure is a [`CliError`] whose message fits on one line; [`main`] prints it as
 //! `error: <message>` on stderr and exits with status 2, as it does for a usage error.
 
+pub mod bench;
 pub mod dynamics;
 pub mod inspect;
 pub mod simulate;
@@ -38,6 +39,8 @@ pub enum Command {
     Dynamics(dynamics::DynamicsArgs),
     /// Run a closed-loop VDC simulation described by a scenario file and write its results.
     Simulate(simulate::SimulateArgs),
+    /// Time inverse and forward dynamics, the control step and the simulator period on random states.
+    Bench(bench::BenchArgs),
 }
 
 impl Command {
@@ -47,6 +50,7 @@ impl Command {
             Command::Inspect(args) => inspect::run(&args),
             Command::Dynamics(args) => dynamics::run(&args),
             Command::Simulate(args) => simulate::run(&args),
+            Command::Bench(args) => bench::run(&args),
         }
     }
 }

@@ -66,6 +66,15 @@ impl Plant {
         self.time
     }
 
+    /// Puts the plant in the state `(q, q̇)`, keeping its time; allocates nothing.
+    pub fn set_state(&mut self, q: &[f64], qd: &[f64]) -> Result<(), DynamicsError> {
+        self.robot.check_joint_values("q", q)?;
+        self.robot.check_joint_values("qd", qd)?;
+        self.q.copy_from_slice(q);
+        self.qd.copy_from_slice(qd);
+        Ok(())
+    }
+
     /// Advances by `dt` with the torque held constant, in `substeps` RK4 steps.
     pub fn advance(&mut self, tau: &[f64], dt: f64, substeps: usize) -> Result<(), DynamicsError> {
         let substeps = substeps.max(1);

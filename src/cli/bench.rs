@@ -1,0 +1,456 @@
+//! `vdc bench ROBOT.urdf [--json] [--seconds S] [--seed N]`: how long the real-time operations take on
+//! this machine, and the largest control rate it sustains.
+//!
+//! Every operation runs over a fixed set of seeded random states (positions uniform within the joint
+//! limits, or in `[-π, π]` without limits; velocities and accelerations uniform in `[-1, 1]`, efforts in
+//! `[-5, 5]`). One sample is the time of one batch (every state once) divided by the number of states;
+//! the report gives the median and the 10th and 90th percentiles of the samples, in ns per call:
+//!
+//! - `inverse_dynamics`: joint efforts from `(q, q̇, q̈)`, gravity on;
+//! - `forward_dynamics`: joint accelerations from `(q, q̇, τ)`, gravity on, rotor inertia 0.5 on every joint;
+//! - `control_step_adaptive`: one VDC control step with Zhu's 13 parameters per body and the P-function
+//!   update, desired trajectories given as formulas;
+//! - `control_step_fixed`: the same step with the estimates frozen (non-adaptive VDC);
+//! - `sim_period`: one simulator control period — the control step and the plant's integration over the
+//!   period in the default number of RK4 substeps.
+//!
+//! The largest sustainable control rate leaves a 50 % margin: the adaptive step's 90th percentile takes at
+//! most half of the control period.
+
+use std::hint::black_box;
+use std::io::Write as _;
+use std::path::PathBuf;
+use std::time::{Duration, Instant};
+
+use clap::Args;
+use serde_json::{Map, Value, json};
+use vdc_dynamics::trajectory::ExpressionTrajectory;
+use vdc_dynamics::{
+    Actuator, ControllerSettings, DynamicsError, DynamicsWorkspace, JointGains, JointTrajectory,
+    Plant, Robot, SimulationSettings, VdcController, forward_dynamics, inverse_dynamics,
+};
+use vdc_graph::{JointKind, Model};
+
+use crate::cli::load_model;
+use crate::error::CliError;
+
+/// Arguments of `vdc bench`.
+#[derive(Debug, Args)]
+pub struct BenchArgs {
+    /// The robot's URDF file.
+    pub robot: PathBuf,
+    /// Print one JSON document instead of a table.
+    #[arg(long)]
+    pub json: bool,
+    /// Measuring time per operation, in seconds.
+    #[arg(long, default_value_t = 0.5, value_name = "S")]
+    pub seconds: f64,
+    /// Seed of the random states.
+    #[arg(long, default_value_t = 1, value_name = "N")]
+    pub seed: u64,
+}
+
+/// The operations `vdc bench` times, in report order.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Operation {
+    /// Inverse dynamics with gravity.
+    InverseDynamics,
+    /// Forward dynamics with gravity and rotor inertia 0.5.
+    ForwardDynamics,
+    /// Adaptive control step (Zhu's 13 parameters, P-function update).
+    ControlStepAdaptive,
+    /// Non-adaptive control step.
+    ControlStepFixed,
+    /// One simulator control period: control step plus plant integration.
+    SimPeriod,
+}
+
+impl Operation {
+    /// Every operation, in report order.
+    pub const ALL: [Operation; 5] = [
+        Operation::InverseDynamics,
+        Operation::ForwardDynamics,
+        Operation::ControlStepAdaptive,
+        Operation::ControlStepFixed,
+        Operation::SimPeriod,
+    ];
+
+    /// The key of the operation in the JSON report.
+    pub fn key(self) -> &'static str {
+        match self {
+            Operation::InverseDynamics => "inverse_dynamics",
+            Operation::ForwardDynamics => "forward_dynamics",
+            Operation::ControlStepAdaptive => "control_step_adaptive",
+            Operation::ControlStepFixed => "control_step_fixed",
+            Operation::SimPeriod => "sim_period",
+        }
+    }
+}
+
+/// Number of random states a batch cycles through.
+pub const STATES: usize = 64;
+/// Rotor inertia of every joint in the forward-dynamics and plant measurements.
+pub const ARMATURE: f64 = 0.5;
+/// Control period of the control-step and simulator measurements, s.
+pub const CONTROL_PERIOD: f64 = 1e-3;
+
+/// One random joint state.
+#[derive(Debug, Clone)]
+pub struct State {
+    /// Positions.
+    pub q: Vec<f64>,
+    /// Velocities.
+    pub qd: Vec<f64>,
+    /// Accelerations.
+    pub qdd: Vec<f64>,
+    /// Efforts.
+    pub tau: Vec<f64>,
+}
+
+/// A small, seeded, portable generator (SplitMix64) for the benchmark states.
+#[derive(Debug, Clone)]
+pub struct SplitMix64(u64);
+
+impl SplitMix64 {
+    /// A generator from a seed.
+    pub fn new(seed: u64) -> Self {
+        Self(seed)
+    }
+
+    /// The next 64 random bits.
+    pub fn next_u64(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+
+    /// Uniform in `[lo, hi)`.
+    pub fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
+        let unit = (self.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64);
+        lo + (hi - lo) * unit
+    }
+}
+
+/// Random states within the joint limits.
+pub fn random_states(model: &Model, count: usize, seed: u64) -> Vec<State> {
+    let mut rng = SplitMix64::new(seed);
+    let n = model.dof();
+    (0..count)
+        .map(|_| {
+            let q = model
+                .joints()
+                .iter()
+                .map(|joint| {
+                    let (lo, hi) = match joint.limits {
+                        Some(l)
+                            if joint.kind != JointKind::Continuous
+                                && l.lower.is_finite()
+                                && l.upper.is_finite()
+                                && l.upper > l.lower =>
+                        {
+                            (l.lower, l.upper)
+                        }
+                        _ => (-std::f64::consts::PI, std::f64::consts::PI),
+                    };
+                    rng.uniform(lo, hi)
+                })
+                .collect();
+            let mut draw = |scale: f64| -> Vec<f64> {
+                (0..n).map(|_| scale * rng.uniform(-1.0, 1.0)).collect()
+            };
+            let qd = draw(1.0);
+            let qdd = draw(1.0);
+            let tau = draw(5.0);
+            State { q, qd, qdd, tau }
+        })
+        .collect()
+}
+
+/// Desired trajectories for the control measurements: a slow sinusoid about each random state's mean.
+fn trajectories(states: &[State], n: usize) -> Vec<Box<dyn JointTrajectory>> {
+    (0..n)
+        .map(|j| {
+            let mean = states.iter().map(|s| s.q[j]).sum::<f64>() / states.len() as f64;
+            let text = format!(
+                "{mean:.6} + 0.2 * sin({:.3} * t + {:.3})",
+                0.5 + 0.1 * (j % 7) as f64,
+                0.3 * j as f64
+            );
+            let trajectory = ExpressionTrajectory::parse(&text)
+                .expect("generated trajectory formulas are well formed");
+            Box::new(trajectory) as Box<dyn JointTrajectory>
+        })
+        .collect()
+}
+
+/// Everything the measured operations need, built once: robots, workspaces, controllers, the plant and
+/// the random states. [`Workload::run`] performs one call of one operation.
+#[derive(Debug)]
+pub struct Workload {
+    name: String,
+    robot: Robot,
+    fd_robot: Robot,
+    ws: DynamicsWorkspace,
+    fd_ws: DynamicsWorkspace,
+    adaptive: VdcController,
+    fixed: VdcController,
+    plant: Plant,
+    simulated: VdcController,
+    substeps: usize,
+    times: [f64; 3],
+    states: Vec<State>,
+    out: Vec<f64>,
+}
+
+impl Workload {
+    /// Builds the workload for `model` with [`STATES`] random states from `seed`.
+    pub fn new(model: Model, seed: u64) -> Result<Workload, DynamicsError> {
+        let n = model.dof();
+        let states = random_states(&model, STATES, seed);
+        let name = model.name().to_string();
+        let robot = Robot::new(model);
+        let fd_robot = robot
+            .clone()
+            .with_actuators(Actuator::with_armature(ARMATURE))?;
+        let settings = ControllerSettings::uniform(n, JointGains::default());
+        let adaptive = VdcController::new(
+            fd_robot.clone(),
+            settings.clone(),
+            trajectories(&states, n),
+        )?;
+        let fixed = VdcController::new(
+            fd_robot.clone(),
+            ControllerSettings {
+                adaptive: false,
+                ..settings.clone()
+            },
+            trajectories(&states, n),
+        )?;
+        let simulated = VdcController::new(fd_robot.clone(), settings, trajectories(&states, n))?;
+        let plant = Plant::new(fd_robot.clone(), &states[0].q, &states[0].qd)?;
+        Ok(Workload {
+            name,
+            ws: DynamicsWorkspace::new(&robot),
+            fd_ws: DynamicsWorkspace::new(&fd_robot),
+            robot,
+            fd_robot,
+            adaptive,
+            fixed,
+            plant,
+            simulated,
+            substeps: SimulationSettings::default().plant_substeps,
+            times: [0.0; 3],
+            states,
+            out: vec![0.0; n],
+        })
+    }
+
+    /// The robot's name.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// Number of joint coordinates.
+    pub fn dof(&self) -> usize {
+        self.robot.dof()
+    }
+
+    /// Number of random states.
+    pub fn states(&self) -> usize {
+        self.states.len()
+    }
+
+    /// One call of `operation` on state `k` (modulo the number of states); returns one output value so
+    /// that the work cannot be optimized away.
+    pub fn run(&mut self, operation: Operation, k: usize) -> Result<f64, DynamicsError> {
+        let s = &self.states[k % self.states.len()];
+        match operation {
+            Operation::InverseDynamics => {
+                inverse_dynamics(&self.robot, &mut self.ws, &s.q, &s.qd, &s.qdd, &mut self.out)?
+            }
+            Operation::ForwardDynamics => forward_dynamics(
+                &self.fd_robot,
+                &mut self.fd_ws,
+                &s.q,
+                &s.qd,
+                &s.tau,
+                &mut self.out,
+            )?,
+            Operation::ControlStepAdaptive => {
+                self.times[0] += CONTROL_PERIOD;
+                self.adaptive
+                    .step(self.times[0], &s.q, &s.qd, &mut self.out)?
+            }
+            Operation::ControlStepFixed => {
+                self.times[1] += CONTROL_PERIOD;
+                self.fixed.step(self.times[1], &s.q, &s.qd, &mut self.out)?
+            }
+            Operation::SimPeriod => {
+                // Restart from a random state each period, so that the measurement never depends on
+                // where a long closed-loop run would drift.
+                self.times[2] += CONTROL_PERIOD;
+                self.plant.set_state(&s.q, &s.qd)?;
+                self.simulated.step(
+                    self.times[2],
+                    self.plant.q(),
+                    self.plant.qd(),
+                    &mut self.out,
+                )?;
+                self.plant
+                    .advance(&self.out, CONTROL_PERIOD, self.substeps)?;
+            }
+        }
+        Ok(self.out[0])
+    }
+}
+
+/// Median and spread of one operation, ns per call.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Timing {
+    /// Median.
+    pub median_ns: f64,
+    /// 10th percentile.
+    pub p10_ns: f64,
+    /// 90th percentile.
+    pub p90_ns: f64,
+    /// Number of samples (batches).
+    pub batches: usize,
+}
+
+/// The `p`-quantile of sorted samples, interpolating linearly.
+fn quantile(sorted: &[f64], p: f64) -> f64 {
+    let pos = p * (sorted.len() - 1) as f64;
+    let i = pos.floor() as usize;
+    let f = pos - i as f64;
+    if i + 1 < sorted.len() {
+        sorted[i] * (1.0 - f) + sorted[i + 1] * f
+    } else {
+        sorted[i]
+    }
+}
+
+/// Times `operation` for about `seconds`: warm-up, then batches over every state.
+pub fn measure(
+    workload: &mut Workload,
+    operation: Operation,
+    seconds: f64,
+) -> Result<Timing, DynamicsError> {
+    let states = workload.states();
+    let mut sink = 0.0;
+    let mut batch = |w: &mut Workload| -> Result<f64, DynamicsError> {
+        let start = Instant::now();
+        for k in 0..states {
+            sink += w.run(operation, black_box(k))?;
+        }
+        Ok(start.elapsed().as_secs_f64() * 1e9 / states as f64)
+    };
+    for _ in 0..3 {
+        batch(workload)?;
+    }
+    let mut fastest = f64::INFINITY;
+    for _ in 0..5 {
+        fastest = fastest.min(batch(workload)?);
+    }
+    let per_batch = (fastest * states as f64).max(1.0);
+    let batches = ((seconds * 1e9 / per_batch) as usize).clamp(31, 200_000);
+    let mut samples = Vec::with_capacity(batches);
+    let deadline = Instant::now() + Duration::from_secs_f64(seconds * 4.0 + 1.0);
+    for _ in 0..batches {
+        samples.push(batch(workload)?);
+        if samples.len() >= 31 && Instant::now() > deadline {
+            break;
+        }
+    }
+    black_box(sink);
+    samples.sort_by(f64::total_cmp);
+    Ok(Timing {
+        median_ns: quantile(&samples, 0.5),
+        p10_ns: quantile(&samples, 0.1),
+        p90_ns: quantile(&samples, 0.9),
+        batches: samples.len(),
+    })
+}
+
+/// The largest control rate (Hz) at which a control step whose 90th percentile is `step_p90_ns` takes at
+/// most half of the period.
+pub fn max_control_rate_hz(step_p90_ns: f64) -> f64 {
+    0.5e9 / step_p90_ns.max(1e-3)
+}
+
+fn round1(x: f64) -> f64 {
+    (x * 10.0).round() / 10.0
+}
+
+/// Runs `vdc bench`.
+pub fn run(args: &BenchArgs) -> Result<(), CliError> {
+    if !(args.seconds.is_finite() && args.seconds > 0.0 && args.seconds <= 3600.0) {
+        return Err(CliError::BadOption {
+            option: "--seconds",
+            value: args.seconds.to_string(),
+            message: "must be a positive number of seconds, at most 3600".to_string(),
+        });
+    }
+    let model = load_model(&args.robot)?;
+    let mut workload = Workload::new(model, args.seed)?;
+    let mut timings = Vec::new();
+    for op in Operation::ALL {
+        timings.push((op, measure(&mut workload, op, args.seconds)?));
+    }
+    let adaptive = timings
+        .iter()
+        .find(|(op, _)| *op == Operation::ControlStepAdaptive)
+        .map(|(_, t)| *t)
+        .expect("the adaptive step is measured");
+    let rate = max_control_rate_hz(adaptive.p90_ns).floor();
+    let stdout = std::io::stdout();
+    let mut out = stdout.lock();
+    if args.json {
+        let mut results = Map::new();
+        for (op, t) in &timings {
+            results.insert(
+                op.key().to_string(),
+                json!({
+                    "median_ns": round1(t.median_ns),
+                    "p10_ns": round1(t.p10_ns),
+                    "p90_ns": round1(t.p90_ns),
+                }),
+            );
+        }
+        let doc = json!({
+            "robot": workload.name(),
+            "dof": workload.dof(),
+            "results": Value::Object(results),
+            "max_control_rate_hz": rate,
+        });
+        writeln!(out, "{doc}").map_err(CliError::Write)?;
+    } else {
+        let mut text = format!(
+            "{}: {} joints, {} random states (seed {}), {} s per operation\n\n{:<24}{:>12}{:>12}{:>12}\n",
+            workload.name(),
+            workload.dof(),
+            workload.states(),
+            args.seed,
+            args.seconds,
+            "operation",
+            "median ns",
+            "p10 ns",
+            "p90 ns"
+        );
+        for (op, t) in &timings {
+            text.push_str(&format!(
+                "{:<24}{:>12.1}{:>12.1}{:>12.1}\n",
+                op.key(),
+                t.median_ns,
+                t.p10_ns,
+                t.p90_ns
+            ));
+        }
+        text.push_str(&format!(
+            "\nlargest control rate with a 50 % margin: {rate:.0} Hz (the adaptive step's p90 is half the period)\n"
+        ));
+        out.write_all(text.as_bytes()).map_err(CliError::Write)?;
+    }
+    Ok(())
+}
