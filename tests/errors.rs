@@ -112,10 +112,16 @@ fn every_bad_file_is_listed_here() {
         .filter(|f| f.ends_with(".urdf"))
         .collect();
     files.sort();
+    let readme = std::fs::read_to_string(bad_dir().join("README.md")).unwrap();
     for f in &files {
         let listed = REJECTED.iter().any(|(r, _)| r == f) || ACCEPTED.iter().any(|(a, _)| a == f);
         assert!(listed, "{f} is in the bad folder but not in this test");
+        assert!(
+            readme.contains(&format!("| `{f}` |")),
+            "{f} is not in the folder's README table"
+        );
     }
+    assert_eq!(files.len(), REJECTED.len() + ACCEPTED.len());
 }
 
 #[test]
