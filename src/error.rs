@@ -26,10 +26,10 @@ pub enum CliError {
     },
     /// The scenario file is unusable.
     #[error(transparent)]
-    Scenario(#[from] crate::scenario::ScenarioError),
+    Scenario(Box<crate::scenario::ScenarioError>),
     /// A figure could not be drawn or written.
     #[error(transparent)]
-    Plot(#[from] crate::report::plot::PlotError),
+    Plot(Box<crate::report::plot::PlotError>),
     /// An output file or folder could not be written.
     #[error("{path}: cannot write: {source}")]
     Output {
@@ -189,4 +189,16 @@ pub(crate) fn json_kind(value: &serde_json::Value) -> &'static str {
 /// Squeezes a message onto one line (newlines and runs of blanks become one space).
 pub fn one_line(message: &str) -> String {
     message.split_whitespace().collect::<Vec<_>>().join(" ")
+}
+
+impl From<crate::scenario::ScenarioError> for CliError {
+    fn from(e: crate::scenario::ScenarioError) -> Self {
+        CliError::Scenario(Box::new(e))
+    }
+}
+
+impl From<crate::report::plot::PlotError> for CliError {
+    fn from(e: crate::report::plot::PlotError) -> Self {
+        CliError::Plot(Box::new(e))
+    }
 }

@@ -51,8 +51,33 @@ pub enum ScenarioError {
         /// The scenario file.
         file: String,
         /// The robot's error.
-        source: vdc_graph::GraphError,
+        source: Box<vdc_graph::GraphError>,
     },
+}
+
+/// Bandwidth (1/s) of the default body gain `K = bandwidth · diag(M_A)`.
+pub const DEFAULT_BODY_BANDWIDTH: f64 = 20.0;
+
+/// How the body gain K of the scenario is set.
+#[derive(Debug, Clone, Copy)]
+enum BodyGain {
+    /// The same diagonal for every body.
+    Absolute([f64; 6]),
+    /// `K = bandwidth · diag(M_A)`: mass for the linear entries, moments of inertia about the body frame's
+    /// origin for the angular ones.
+    Bandwidth(f64),
+}
+
+impl BodyGain {
+    fn for_body(&self, inertial: &vdc_graph::Inertial) -> [f64; 6] {
+        match *self {
+            BodyGain::Absolute(k) => k,
+            BodyGain::Bandwidth(b) => {
+                let m = vdc_dynamics::rigid_body::RigidBodyInertia::new(inertial).matrix();
+                std::array::from_fn(|i| b * m[(i, i)].max(0.0))
+            }
+        }
+    }
 }
 
 /// A diagonal gain given as one number or as its 6 entries.
@@ -69,6 +94,7 @@ struct ControllerSection {
     lambda: Option<f64>,
     k_joint: Option<f64>,
     k_body: Option<Gain6>,
+    k_body_bandwidth: Option<f64>,
     parameterization: Option<String>,
     coulomb_smoothing: Option<f64>,
     viscous: Option<bool>,
@@ -163,20 +189,25 @@ impl Scenario {
         })?;
         let raw: ScenarioFile = toml::from_str(&text).map_err(|e| ScenarioError::Syntax {
             file: file.clone(),
-            message: toml_message(&e),
+            message: toml_message(&e, &text),
         })?;
         let base = path.parent().unwrap_or(Path::new("."));
         build(raw, path, base)
     }
 }
 
-/// The TOML error on one line: the parser's message, then where.
-fn toml_message(e: &toml::de::Error) -> String {
-    let mut message = e.message().trim().to_string();
-    if let Some(span) = e.span() {
-        message.push_str(&format!(" (at byte {})", span.start));
+/// The TOML error on one line: where (line and the text of that line, which names the key), then what.
+fn toml_message(e: &toml::de::Error, text: &str) -> String {
+    let message = crate::error::one_line(e.message());
+    match e.span() {
+        Some(span) => {
+            let start = span.start.min(text.len());
+            let line_number = text[..start].matches('\n').count() + 1;
+            let line = text.lines().nth(line_number - 1).unwrap_or("").trim();
+            format!("line {line_number} `{line}`: {message}")
+        }
+        None => message,
     }
-    crate::error::one_line(&message)
 }
 
 struct Checker<'a> {
@@ -268,7 +299,7 @@ fn build(raw: ScenarioFile, path: &Path, base: &Path) -> Result<Scenario, Scenar
     let robot_file = base.join(&raw.robot);
     let model = Model::from_urdf_file(&robot_file).map_err(|source| ScenarioError::Robot {
         file: file.clone(),
-        source,
+        source: Box::new(source),
     })?;
     for name in raw.joints.keys() {
         if model.joint_index(name).is_err() {
@@ -286,9 +317,18 @@ fn build(raw: ScenarioFile, path: &Path, base: &Path) -> Result<Scenario, Scenar
     let c = &raw.controller;
     let lambda = check.positive("controller.lambda", c.lambda.unwrap_or(10.0))?;
     let k_joint = check.non_negative("controller.k_joint", c.k_joint.unwrap_or(50.0))?;
-    let k_body = match &c.k_body {
-        Some(g) => check.gain6("controller.k_body", g)?,
-        None => [100.0; 6],
+    // K is either given (the same for every body) or scaled to each body's inertia by a bandwidth, which
+    // keeps the sampled loop well damped on robots whose links differ in mass by orders of magnitude.
+    let k_body_rule = match (&c.k_body, c.k_body_bandwidth) {
+        (Some(_), Some(_)) => {
+            return Err(check.error(
+                "controller.k_body_bandwidth",
+                "give either k_body or k_body_bandwidth, not both",
+            ));
+        }
+        (Some(g), None) => BodyGain::Absolute(check.gain6("controller.k_body", g)?),
+        (None, Some(b)) => BodyGain::Bandwidth(check.positive("controller.k_body_bandwidth", b)?),
+        (None, None) => BodyGain::Bandwidth(DEFAULT_BODY_BANDWIDTH),
     };
     let parameterization = match c.parameterization.as_deref() {
         None | Some("zhu13") => Parameterization::Zhu13,
@@ -358,7 +398,7 @@ fn build(raw: ScenarioFile, path: &Path, base: &Path) -> Result<Scenario, Scenar
             },
             k_body: match &section.k_body {
                 Some(g) => check.gain6(&key("k_body"), g)?,
-                None => k_body,
+                None => k_body_rule.for_body(&model.bodies()[joint.child_body].inertial),
             },
             rho_body: match section.rho_body {
                 Some(v) => check.non_negative(&key("rho_body"), v)?,

@@ -108,12 +108,10 @@ pub fn run(args: &SimulateArgs) -> Result<(), CliError> {
         })?;
     }
     let doc = summary_json(
-        model.name(),
-        &scenario.name,
         &model,
+        &scenario.name,
+        &scenario.simulation,
         adaptive,
-        scenario.simulation.duration,
-        scenario.simulation.control_rate,
         &summary,
         wall_time,
     );

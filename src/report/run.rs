@@ -7,7 +7,7 @@ use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 
 use serde_json::{Map, Value, json};
-use vdc_dynamics::{SimulationSummary, StepRecord, VdcController};
+use vdc_dynamics::{SimulationSettings, SimulationSummary, StepRecord, VdcController};
 use vdc_graph::kinematics::{update_placements, update_world_poses};
 use vdc_graph::{Decomposition, JointKind, Model, Transform};
 
@@ -161,7 +161,7 @@ impl RunRecorder {
         }
         self.line.push('\n');
         self.csv.write_all(self.line.as_bytes())?;
-        if r.step % self.stride != 0 {
+        if !r.step.is_multiple_of(self.stride) {
             return Ok(());
         }
         self.time.push(r.time);
@@ -365,15 +365,14 @@ impl RunRecorder {
 
 /// The `summary.json` document.
 pub fn summary_json(
-    robot: &str,
-    scenario: &str,
     model: &Model,
+    scenario: &str,
+    settings: &SimulationSettings,
     adaptive: bool,
-    duration: f64,
-    control_rate: f64,
     summary: &SimulationSummary,
     wall_time_s: f64,
 ) -> Value {
+    let (robot, duration, control_rate) = (model.name(), settings.duration, settings.control_rate);
     let mut joints = Map::new();
     for (joint, s) in model.joints().iter().zip(&summary.joints) {
         joints.insert(

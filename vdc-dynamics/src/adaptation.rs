@@ -36,7 +36,7 @@ impl BoundRule {
             lower_fraction: l,
             upper_fraction: u,
         } = *self;
-        let ok = [i, l, u].iter().all(|x| x.is_finite()) && l >= 0.0 && l <= 1.0 && u >= 1.0;
+        let ok = [i, l, u].iter().all(|x| x.is_finite()) && (0.0..=1.0).contains(&l) && u >= 1.0;
         if !ok {
             return Err(DynamicsError::InvalidParameter {
                 what: "adaptation bounds".to_string(),

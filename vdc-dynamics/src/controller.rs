@@ -37,6 +37,7 @@ pub enum Parameterization {
 
 impl Parameterization {
     /// Parameters per body.
+    #[allow(clippy::len_without_is_empty)] // a count of parameters, never empty
     pub fn len(self) -> usize {
         match self {
             Parameterization::Zhu13 => ZHU_PARAMETERS,

@@ -46,7 +46,9 @@ pub enum DynamicsError {
         joint: String,
     },
     /// The simulation diverged (a state became non-finite).
-    #[error("the simulation diverged at t = {time} s: {what} of joint '{joint}' is not finite")]
+    #[error(
+        "the simulation diverged at t = {time} s: {what} of joint '{joint}' is no longer finite or bounded (the gains are likely too high for the control rate: see the guide on choosing gains)"
+    )]
     Diverged {
         /// Simulation time.
         time: f64,

@@ -9,6 +9,9 @@ use crate::forward_dynamics::forward_dynamics;
 use crate::inverse_dynamics::{DynamicsWorkspace, inverse_dynamics};
 use crate::robot::Robot;
 
+/// Largest |q| (rad or m) or |q̇| (rad/s or m/s) a plant may reach before the run counts as diverged.
+pub const DIVERGENCE_LIMIT: f64 = 1e6;
+
 /// The plant's state and preallocated buffers.
 #[derive(Debug, Clone)]
 pub struct Plant {
@@ -76,15 +79,32 @@ impl Plant {
     }
 
     /// Advances by `dt` with the torque held constant, in `substeps` RK4 steps.
+    ///
+    /// A state that stops being finite, or grows beyond any physical meaning (|q| or |q̇| above
+    /// [`DIVERGENCE_LIMIT`]), ends the run with [`DynamicsError::Diverged`] naming the joint.
     pub fn advance(&mut self, tau: &[f64], dt: f64, substeps: usize) -> Result<(), DynamicsError> {
         let substeps = substeps.max(1);
         let h = dt / substeps as f64;
         for _ in 0..substeps {
-            self.rk4_step(tau, h)?;
+            if let Err(e) = self.rk4_step(tau, h) {
+                return Err(match e {
+                    DynamicsError::NonFinite { what, joint, .. } => DynamicsError::Diverged {
+                        time: self.time,
+                        what,
+                        joint,
+                    },
+                    other => other,
+                });
+            }
         }
         self.time += dt;
-        if let Some(j) = self.q.iter().chain(&self.qd).position(|x| !x.is_finite()) {
-            let n = self.robot.dof();
+        let n = self.robot.dof();
+        if let Some(j) = self
+            .q
+            .iter()
+            .chain(&self.qd)
+            .position(|x| x.is_nan() || x.abs() > DIVERGENCE_LIMIT)
+        {
             return Err(DynamicsError::Diverged {
                 time: self.time,
                 what: if j < n { "q" } else { "qd" },
