@@ -155,6 +155,8 @@ pub struct RobotDescription {
 
 /// Relative tolerance below which an eigenvalue of an inertia tensor counts as zero.
 const INERTIA_TOLERANCE: f64 = 1e-9;
+/// Largest entry of `RᵀR - I` accepted for a joint origin's rotation.
+const ROTATION_TOLERANCE: f64 = 1e-9;
 /// Negative principal moments smaller than this (kg·m²) are CAD round-off on tiny parts, as real robot
 /// files have them: a warning, not an error.
 const NEGLIGIBLE_MOMENT: f64 = 1e-6;
@@ -371,6 +373,18 @@ fn validate_joint(file: &str, joint: &mut JointDescription) -> Result<(), GraphE
             "origin",
             format!("{:?}", joint.origin.translation.as_slice()),
         ));
+    }
+    let r = &joint.origin.rotation;
+    let orthogonality = (r.transpose() * r - Matrix3::identity()).abs().max();
+    if orthogonality > ROTATION_TOLERANCE || r.determinant() < 0.0 {
+        return Err(GraphError::InvalidOrigin {
+            file: file.to_string(),
+            joint: joint.name.clone(),
+            reason: format!(
+                "the rotation is not a proper rotation matrix (|RᵀR - I| = {orthogonality:.3e}, det R = {:.6})",
+                r.determinant()
+            ),
+        });
     }
     if !joint.axis.iter().all(|x| x.is_finite()) {
         return Err(bad_number("axis", format!("{:?}", joint.axis.as_slice())));

@@ -195,6 +195,17 @@ pub enum GraphError {
         /// What is wrong.
         reason: String,
     },
+    /// A joint origin whose rotation is not a proper rotation matrix (possible only for a robot built in
+    /// code: a URDF `rpy` always gives one).
+    #[error("{file}: joint '{joint}' <origin>: {reason}")]
+    InvalidOrigin {
+        /// Source of the description.
+        file: String,
+        /// The joint.
+        joint: String,
+        /// What is wrong.
+        reason: String,
+    },
     /// A joint limit with lower above upper.
     #[error("{file}: joint '{joint}' <limit>: lower {lower} is above upper {upper}")]
     BadLimits {

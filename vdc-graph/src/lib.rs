@@ -1,7 +1,7 @@
 //! URDF loading and validation, 6-D spatial algebra and U-matrices, the virtual decomposition graph, and
 //! the kinematic passes of Virtual Decomposition Control (VDC).
 //!
-//! A URDF (or a [`RobotDescription`] built in code) is validated and compiled into an immutable [`Model`]:
+//! A URDF (or a robot built in code with [`RobotBuilder`]) is validated and compiled into an immutable [`Model`]:
 //! rigid bodies after merging fixed joints, movable joints, and every link frame, in a deterministic
 //! depth-first order. [`Decomposition`] views the model as VDC does — object and joint subsystems joined by
 //! cutting points directed from driving to driven — and exports it as text, JSON or Graphviz DOT.
@@ -20,6 +20,7 @@
 //! assert_eq!(decomposition.arms().len(), 1);
 //! ```
 
+pub mod builder;
 pub mod decomposition;
 pub mod description;
 pub mod error;
@@ -29,6 +30,7 @@ pub mod propagation;
 pub mod spatial;
 pub mod urdf;
 
+pub use builder::{BUILDER_SOURCE, JointSpec, RobotBuilder};
 pub use decomposition::{Arm, Cut, CutSide, Decomposition, NamedTransform, Subsystem};
 pub use description::{
     Inertial, JointDescription, JointKind, JointLimits, LinkDescription, RobotDescription,
