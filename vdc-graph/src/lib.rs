@@ -5,7 +5,8 @@
 //! rigid bodies after merging fixed joints, movable joints, and every link frame, in a deterministic
 //! depth-first order. [`Decomposition`] views the model as VDC does — object and joint subsystems joined by
 //! cutting points directed from driving to driven — and exports it as text, JSON or Graphviz DOT.
-//! [`kinematics`] propagates velocities from the base to the tips and [`propagation`] carries forces back.
+//! [`kinematics`] propagates velocities from the base to the tips and [`propagation`] carries forces back;
+//! [`external`] adds wrenches the environment applies (payloads, contacts) to that backward pass.
 //!
 //! ```
 //! let urdf = r#"<robot name="pendulum">
@@ -24,6 +25,7 @@ pub mod builder;
 pub mod decomposition;
 pub mod description;
 pub mod error;
+pub mod external;
 pub mod kinematics;
 pub mod model;
 pub mod propagation;
