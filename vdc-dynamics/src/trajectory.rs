@@ -2,10 +2,10 @@
 //! it should be moving and accelerating there.
 //!
 //! A VDC controller needs, for every actuated joint and at every control step, the
-//! desired position `q_d(t)` together with its first and second time derivatives
-//! (the required velocity feeds the velocity error, the acceleration feeds the
-//! feed-forward term). This module provides them behind one trait,
-//! [`JointTrajectory`], with four sources:
+//! desired position `q_d(t)` together with its first and second time derivatives:
+//! the required velocity `q̇_r = q̇_d + λ(q_d − q)` and its time derivative are built
+//! from them. This module provides them behind one trait, [`JointTrajectory`], with
+//! four sources:
 //!
 //! - [`ExpressionTrajectory`]: a formula in `t`, written the way papers print their
 //!   test trajectories, e.g. `3*pi/8 - pi/8*sin(pi*t/5 - pi/2)`. Velocity and
@@ -273,54 +273,37 @@ pub struct ExpressionTrajectory {
 impl ExpressionTrajectory {
     /// Parses `text`, a formula in `t`, and derives its velocity and acceleration.
     ///
+    /// Symbolic differentiation recurses deeply, so this runs on a short-lived helper
+    /// thread with a large stack: build trajectories at setup, not in the control
+    /// loop. Long sums and products are regrouped into balanced trees first; what
+    /// remains may nest at most 32 levels deep.
+    ///
     /// # Errors
     ///
     /// A [`TrajectoryError`] naming the expression when the text is empty, is not
-    /// well formed, uses a variable other than `t` or an unsupported function,
-    /// cannot be differentiated, or is not finite at `t = 0`.
+    /// well formed, uses a variable other than `t` or an unsupported function, nests
+    /// too deeply, cannot be differentiated, or is not finite at `t = 0`.
     pub fn parse(text: &str) -> Result<Self, TrajectoryError> {
-        let with_text = |error: formula::FormulaError| error.for_expression(text);
         if text.trim().is_empty() {
             return Err(TrajectoryError::EmptyExpression {
                 expression: text.to_owned(),
             });
         }
-        let position = formula::parse(text, formula::Dialect::Paper).map_err(with_text)?;
-        let trajectory = if position.contains_time() {
-            let derivatives = formula::differentiate_twice(&position).map_err(with_text)?;
-            let trajectory = Self {
-                text: text.to_owned(),
-                position: formula::Program::compile(&position).map_err(with_text)?,
-                velocity: formula::Program::compile(&derivatives.first).map_err(with_text)?,
-                acceleration: formula::Program::compile(&derivatives.second).map_err(with_text)?,
-            };
-            derivatives
-                .check([
-                    &trajectory.position,
-                    &trajectory.velocity,
-                    &trajectory.acceleration,
-                ])
-                .map_err(with_text)?;
-            trajectory
-        } else {
-            let constant = formula::Program::compile(&position).map_err(with_text)?;
-            let at_rest =
-                formula::Program::compile(&formula::Ast::Number(0.0)).map_err(with_text)?;
-            Self {
-                text: text.to_owned(),
-                position: constant,
-                velocity: at_rest.clone(),
-                acceleration: at_rest,
-            }
-        };
-        let start = trajectory.position.evaluate(0.0);
+        let [position, velocity, acceleration] = formula::on_large_stack(|| formula::compile(text))
+            .map_err(|error| error.for_expression(text))?;
+        let start = position.evaluate(0.0);
         if !start.is_finite() {
             return Err(TrajectoryError::NonFiniteAtStart {
                 expression: text.to_owned(),
                 value: start,
             });
         }
-        Ok(trajectory)
+        Ok(Self {
+            text: text.to_owned(),
+            position,
+            velocity,
+            acceleration,
+        })
     }
 
     /// The formula as it was given.
@@ -499,24 +482,77 @@ const SUPPORTED_FUNCTIONS: &str = "sin, cos, tan, asin, acos, atan, sinh, cosh, 
 ///
 /// Exmex differentiates symbolically, but its own evaluation spills to the heap for
 /// larger expressions, and its parser reads `-t^2` as `(-t)^2` and `2^3^2` as
-/// `(2^3)^2`. So the paper's text is parsed here with the usual conventions, handed to
-/// exmex fully parenthesised (leaving no precedence to interpret), and exmex's
-/// derivatives are read back from its printed form under exmex's own conventions.
-/// Both are compiled to [`Program`]s and checked against exmex's evaluation.
+/// `(2^3)^2`. So the paper's text is parsed here with the usual conventions and
+/// handed to exmex with every binary operation parenthesised (leaving no precedence
+/// to interpret); exmex's derivatives are read back from its printed form under
+/// exmex's own conventions. All three are compiled to `Program`s and checked
+/// against exmex's evaluation.
+///
+/// Exmex recurses with large stack frames, up to a megabyte per nesting level in
+/// unoptimised builds, so the work runs on a helper thread with a large stack, and
+/// long sums and products are regrouped into balanced trees to keep them shallow.
 mod formula {
     use super::*;
 
-    /// Deepest operator nesting accepted in a paper's formula; keeps the recursive
-    /// passes here and in exmex well within a thread's stack.
-    const PAPER_DEPTH_LIMIT: usize = 128;
+    /// Deepest nesting the parser accepts; bounds the recursion of the passes here.
+    const PAPER_DEPTH_LIMIT: usize = 256;
+    /// Deepest (balanced) formula handed to exmex; its time and memory grow steeply
+    /// with depth, and 32 levels stay well within a second.
+    const DIFFERENTIATION_DEPTH_LIMIT: usize = 32;
     /// Derivatives nest deeper than the formula they come from.
-    const DERIVATIVE_DEPTH_LIMIT: usize = 8 * PAPER_DEPTH_LIMIT;
+    const DERIVATIVE_DEPTH_LIMIT: usize = 1024;
+    /// Stack of the helper thread; only the part actually used is committed.
+    const HELPER_STACK_BYTES: usize = 256 << 20;
     /// Evaluation stack slots; a program needing more is rejected at compile time.
     /// With operands ordered by need, a program of n operands needs at most
     /// log2(n) + 1 slots, so this is never reached in practice.
     const STACK_SLOTS: usize = 32;
     /// Times at which the compiled programs are checked against exmex.
     const CHECK_TIMES: [f64; 5] = [0.0, 0.25, 1.0, 2.5, 7.75];
+
+    /// Runs `work` on a helper thread with a large stack.
+    pub(super) fn on_large_stack<R: Send>(
+        work: impl FnOnce() -> Result<R, FormulaError> + Send,
+    ) -> Result<R, FormulaError> {
+        std::thread::scope(|scope| {
+            let worker = std::thread::Builder::new()
+                .stack_size(HELPER_STACK_BYTES)
+                .spawn_scoped(scope, work)
+                .map_err(|error| {
+                    FormulaError::Differentiation(format!("cannot start a helper thread: {error}"))
+                })?;
+            worker.join().unwrap_or_else(|panic| {
+                let reason = panic
+                    .downcast_ref::<&str>()
+                    .map(|reason| (*reason).to_owned())
+                    .or_else(|| panic.downcast_ref::<String>().cloned())
+                    .unwrap_or_default();
+                Err(FormulaError::Differentiation(format!(
+                    "internal error: {reason}"
+                )))
+            })
+        })
+    }
+
+    /// Parses a paper's formula and compiles it with its first and second derivative.
+    pub(super) fn compile(text: &str) -> Result<[Program; 3], FormulaError> {
+        let position = balance(parse(text, Dialect::Paper)?);
+        if !position.contains_time() {
+            let at_rest = Program::compile(&Ast::Number(0.0))?;
+            return Ok([Program::compile(&position)?, at_rest.clone(), at_rest]);
+        }
+        if position.depth() > DIFFERENTIATION_DEPTH_LIMIT {
+            return Err(FormulaError::TooDeep(DIFFERENTIATION_DEPTH_LIMIT));
+        }
+        let exmex_forms = differentiate_twice(&position)?;
+        let programs = [
+            Program::compile(&position)?,
+            Program::compile(&read_back(&exmex_forms[1])?)?,
+            Program::compile(&read_back(&exmex_forms[2])?)?,
+        ];
+        check_against_exmex(&programs, &exmex_forms)?;
+        Ok(programs)
+    }
 
     /// What went wrong, before it is tied to the expression text.
     #[derive(Debug)]
@@ -557,7 +593,7 @@ mod formula {
 
     /// Which conventions a text follows.
     #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-    pub(super) enum Dialect {
+    enum Dialect {
         /// Formulas as printed in papers: usual precedence, constants by name.
         Paper,
         /// Exmex's printed expressions: unary operators bind tightest, `/` binds
@@ -589,7 +625,7 @@ mod formula {
     }
 
     impl Function {
-        const ALL: [Function; 18] = [
+        pub(super) const ALL: [Function; 18] = [
             Self::Sin,
             Self::Cos,
             Self::Tan,
@@ -615,7 +651,7 @@ mod formula {
         }
 
         /// The name, which is also exmex's.
-        fn name(self) -> &'static str {
+        pub(super) fn name(self) -> &'static str {
             match self {
                 Self::Sin => "sin",
                 Self::Cos => "cos",
@@ -662,7 +698,7 @@ mod formula {
     }
 
     #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-    pub(super) enum BinaryOp {
+    enum BinaryOp {
         Add,
         Subtract,
         Multiply,
@@ -708,7 +744,7 @@ mod formula {
 
     /// A parsed formula.
     #[derive(Clone, Debug, PartialEq)]
-    pub(super) enum Ast {
+    enum Ast {
         Number(f64),
         Time,
         Negate(Box<Ast>),
@@ -717,7 +753,7 @@ mod formula {
     }
 
     impl Ast {
-        pub(super) fn contains_time(&self) -> bool {
+        fn contains_time(&self) -> bool {
             match self {
                 Self::Number(_) => false,
                 Self::Time => true,
@@ -737,8 +773,17 @@ mod formula {
             }
         }
 
-        /// Writes the formula fully parenthesised in exmex's syntax, so that none of
-        /// exmex's precedence rules come into play.
+        fn depth(&self) -> usize {
+            match self {
+                Self::Number(_) | Self::Time => 1,
+                Self::Negate(operand) | Self::Call(_, operand) => 1 + operand.depth(),
+                Self::Binary(_, left, right) => 1 + left.depth().max(right.depth()),
+            }
+        }
+
+        /// Writes the formula in exmex's syntax with every binary operation
+        /// parenthesised, so that none of exmex's precedence rules come into play.
+        /// Signs and functions need no parentheses: in exmex they bind tightest.
         fn write_for_exmex(&self, out: &mut String) {
             match self {
                 // Exmex reads only plain decimals; `Display` for f64 writes one that
@@ -746,27 +791,116 @@ mod formula {
                 Self::Number(value) => out.push_str(&value.to_string()),
                 Self::Time => out.push_str("{t}"),
                 Self::Negate(operand) => {
-                    out.push_str("-(");
-                    operand.write_for_exmex(out);
-                    out.push(')');
+                    out.push('-');
+                    operand.write_operand_for_exmex(out);
                 }
-                Self::Call(function, operand) => {
+                Self::Call(function, argument) => {
                     out.push_str(function.name());
                     out.push('(');
-                    operand.write_for_exmex(out);
+                    argument.write_for_exmex(out);
                     out.push(')');
                 }
                 Self::Binary(op, left, right) => {
-                    out.push('(');
-                    left.write_for_exmex(out);
-                    out.push(')');
+                    left.write_operand_for_exmex(out);
                     out.push(op.symbol());
-                    out.push('(');
-                    right.write_for_exmex(out);
-                    out.push(')');
+                    right.write_operand_for_exmex(out);
                 }
             }
         }
+
+        fn write_operand_for_exmex(&self, out: &mut String) {
+            if let Self::Binary(..) = self {
+                out.push('(');
+                self.write_for_exmex(out);
+                out.push(')');
+            } else {
+                self.write_for_exmex(out);
+            }
+        }
+    }
+
+    /// Regroups chains of `+`/`-` and of `*` into balanced trees, so that long sums
+    /// and products (polynomials, Fourier series) nest logarithmically rather than
+    /// linearly. Only the rounding of the result changes.
+    fn balance(ast: Ast) -> Ast {
+        match ast {
+            Ast::Binary(BinaryOp::Add | BinaryOp::Subtract, ..) => {
+                let mut terms = Vec::new();
+                collect_terms(ast, false, &mut terms);
+                balanced_sum(terms)
+            }
+            Ast::Binary(BinaryOp::Multiply, ..) => {
+                let mut factors = Vec::new();
+                collect_factors(ast, &mut factors);
+                balanced_product(factors)
+            }
+            Ast::Binary(op, left, right) => {
+                Ast::Binary(op, Box::new(balance(*left)), Box::new(balance(*right)))
+            }
+            Ast::Negate(operand) => Ast::Negate(Box::new(balance(*operand))),
+            Ast::Call(function, argument) => Ast::Call(function, Box::new(balance(*argument))),
+            Ast::Number(_) | Ast::Time => ast,
+        }
+    }
+
+    /// Collects the terms of a sum with their signs (`true` for subtracted).
+    fn collect_terms(ast: Ast, subtracted: bool, terms: &mut Vec<(bool, Ast)>) {
+        match ast {
+            Ast::Binary(BinaryOp::Add, left, right) => {
+                collect_terms(*left, subtracted, terms);
+                collect_terms(*right, subtracted, terms);
+            }
+            Ast::Binary(BinaryOp::Subtract, left, right) => {
+                collect_terms(*left, subtracted, terms);
+                collect_terms(*right, !subtracted, terms);
+            }
+            term => terms.push((subtracted, balance(term))),
+        }
+    }
+
+    /// Sums `terms`, whose first term is added, as a balanced tree.
+    fn balanced_sum(mut terms: Vec<(bool, Ast)>) -> Ast {
+        debug_assert!(!terms[0].0, "a balanced sum starts with an added term");
+        if terms.len() == 1 {
+            return terms.pop().expect("one term").1;
+        }
+        let mut right = terms.split_off(terms.len() / 2);
+        // left − (r₁ ∓ r₂ …) when the right half starts with a subtracted term.
+        let op = if right[0].0 {
+            for term in &mut right {
+                term.0 = !term.0;
+            }
+            BinaryOp::Subtract
+        } else {
+            BinaryOp::Add
+        };
+        Ast::Binary(
+            op,
+            Box::new(balanced_sum(terms)),
+            Box::new(balanced_sum(right)),
+        )
+    }
+
+    fn collect_factors(ast: Ast, factors: &mut Vec<Ast>) {
+        match ast {
+            Ast::Binary(BinaryOp::Multiply, left, right) => {
+                collect_factors(*left, factors);
+                collect_factors(*right, factors);
+            }
+            factor => factors.push(balance(factor)),
+        }
+    }
+
+    fn balanced_product(mut factors: Vec<Ast>) -> Ast {
+        if factors.len() == 1 {
+            return factors.pop().expect("one factor");
+        }
+        let right = factors.split_off(factors.len() / 2);
+        Ast::Binary(
+            BinaryOp::Multiply,
+            Box::new(balanced_product(factors)),
+            Box::new(balanced_product(right)),
+        )
     }
 
     #[derive(Clone, Debug, PartialEq)]
@@ -883,7 +1017,7 @@ mod formula {
     }
 
     /// Parses `text` following `dialect`.
-    pub(super) fn parse(text: &str, dialect: Dialect) -> Result<Ast, FormulaError> {
+    fn parse(text: &str, dialect: Dialect) -> Result<Ast, FormulaError> {
         let mut parser = Parser {
             tokens: tokenize(text, dialect)?,
             next: 0,
@@ -1096,16 +1230,8 @@ mod formula {
         }
     }
 
-    /// First and second derivative with respect to `t`.
-    pub(super) struct Derivatives {
-        pub(super) first: Ast,
-        pub(super) second: Ast,
-        /// Exmex's own forms, kept to check the compiled programs against.
-        exmex: [FlatEx<f64>; 3],
-    }
-
-    /// Differentiates `position` twice with exmex and reads the results back.
-    pub(super) fn differentiate_twice(position: &Ast) -> Result<Derivatives, FormulaError> {
+    /// Exmex's forms of `position` and of its first and second derivative.
+    fn differentiate_twice(position: &Ast) -> Result<[FlatEx<f64>; 3], FormulaError> {
         let exmex_failure =
             |error: exmex::ExError| FormulaError::Differentiation(error.to_string());
         let mut text = String::new();
@@ -1113,43 +1239,42 @@ mod formula {
         let exmex_position = FlatEx::<f64>::parse(&text).map_err(exmex_failure)?;
         let exmex_velocity = exmex_position.clone().partial(0).map_err(exmex_failure)?;
         let exmex_acceleration = exmex_velocity.clone().partial(0).map_err(exmex_failure)?;
-        let read_back = |derivative: &FlatEx<f64>| {
-            parse(derivative.unparse(), Dialect::Exmex).map_err(|error| match error {
-                FormulaError::TooDeep(limit) => FormulaError::TooDeep(limit),
-                other => FormulaError::Differentiation(format!(
-                    "cannot read back derivative '{}': {other:?}",
-                    derivative.unparse()
-                )),
-            })
-        };
-        Ok(Derivatives {
-            first: read_back(&exmex_velocity)?,
-            second: read_back(&exmex_acceleration)?,
-            exmex: [exmex_position, exmex_velocity, exmex_acceleration],
+        Ok([exmex_position, exmex_velocity, exmex_acceleration])
+    }
+
+    /// Parses exmex's printed form of a derivative.
+    fn read_back(derivative: &FlatEx<f64>) -> Result<Ast, FormulaError> {
+        parse(derivative.unparse(), Dialect::Exmex).map_err(|error| match error {
+            FormulaError::TooDeep(limit) => FormulaError::TooDeep(limit),
+            other => FormulaError::Differentiation(format!(
+                "internal error: cannot read back derivative '{}': {other:?}",
+                derivative.unparse()
+            )),
         })
     }
 
-    impl Derivatives {
-        /// Guards against misreading exmex: the programs compiled for the position and
-        /// both derivatives must agree with exmex's own evaluation of them.
-        pub(super) fn check(&self, programs: [&Program; 3]) -> Result<(), FormulaError> {
-            for (order, (program, exmex_form)) in programs.iter().zip(&self.exmex).enumerate() {
-                for t in CHECK_TIMES {
-                    let expected = exmex_form
-                        .eval_relaxed(&[t])
-                        .map_err(|error| FormulaError::Differentiation(error.to_string()))?;
-                    let actual = program.evaluate(t);
-                    if !agree(expected, actual) {
-                        return Err(FormulaError::Differentiation(format!(
-                            "internal error: derivative of order {order} gives {actual} at t = {t}, \
-                             but exmex's form '{}' gives {expected}",
-                            exmex_form.unparse()
-                        )));
-                    }
+    /// Guards against misreading exmex: each compiled program must agree with exmex's
+    /// own evaluation of the same formula.
+    fn check_against_exmex(
+        programs: &[Program; 3],
+        exmex_forms: &[FlatEx<f64>; 3],
+    ) -> Result<(), FormulaError> {
+        for (order, (program, exmex_form)) in programs.iter().zip(exmex_forms).enumerate() {
+            for t in CHECK_TIMES {
+                let expected = exmex_form
+                    .eval_relaxed(&[t])
+                    .map_err(|error| FormulaError::Differentiation(error.to_string()))?;
+                let actual = program.evaluate(t);
+                if !agree(expected, actual) {
+                    return Err(FormulaError::Differentiation(format!(
+                        "internal error: derivative of order {order} gives {actual} at t = {t}, \
+                         but exmex's form '{}' gives {expected}",
+                        exmex_form.unparse()
+                    )));
                 }
             }
-            Ok(())
         }
+        Ok(())
     }
 
     fn agree(a: f64, b: f64) -> bool {
@@ -1182,7 +1307,7 @@ mod formula {
     }
 
     impl Program {
-        pub(super) fn compile(ast: &Ast) -> Result<Self, FormulaError> {
+        fn compile(ast: &Ast) -> Result<Self, FormulaError> {
             let folded = fold_constants(ast);
             if stack_need(&folded) > STACK_SLOTS {
                 return Err(FormulaError::TooDeep(STACK_SLOTS));
@@ -1657,19 +1782,66 @@ mod tests {
     }
 
     #[test]
+    fn supported_function_list_is_complete() {
+        let names: Vec<&str> = formula::Function::ALL.iter().map(|f| f.name()).collect();
+        assert_eq!(SUPPORTED_FUNCTIONS, names.join(", "));
+    }
+
+    #[test]
     fn deep_nesting_is_rejected() {
-        let text = format!("{}t{}", "(".repeat(10), ")".repeat(10));
+        let text = format!("{}t{}", "(".repeat(40), ")".repeat(40));
         assert!(ExpressionTrajectory::parse(&text).is_ok());
-        let text = format!("{}t", "sin(".repeat(200)) + &")".repeat(200);
+        let text = format!("{}t{}", "sin(".repeat(40), ")".repeat(40));
         assert!(matches!(
             parse_error(&text),
-            TrajectoryError::TooDeeplyNested { limit: 128, .. }
+            TrajectoryError::TooDeeplyNested { limit: 32, .. }
         ));
-        let long_sum = vec!["t"; 300].join("+");
+        let text = format!("{}t", "(".repeat(100_000));
         assert!(matches!(
-            parse_error(&long_sum),
-            TrajectoryError::TooDeeplyNested { .. }
+            parse_error(&text),
+            TrajectoryError::TooDeeplyNested { limit: 256, .. }
         ));
+        let text = vec!["t"; 300].join("+");
+        assert!(matches!(
+            parse_error(&text),
+            TrajectoryError::TooDeeplyNested { limit: 256, .. }
+        ));
+    }
+
+    #[test]
+    fn long_sums_are_regrouped_to_stay_shallow() {
+        // 1 + 2t − 3t² + 4t³ − … with 100 terms, far deeper than 32 levels if
+        // differentiated as written.
+        let text = (0..100)
+            .map(|k| format!("{}*t^{k}", k + 1))
+            .enumerate()
+            .fold(String::new(), |text, (k, term)| match k {
+                0 => term,
+                _ if k % 2 == 0 => text + " - " + &term,
+                _ => text + " + " + &term,
+            });
+        let sign = |k: i32| if k > 0 && k % 2 == 0 { -1.0 } else { 1.0 };
+        let exact = |t: f64| {
+            let mut state = DesiredState::default();
+            for k in 0..100 {
+                let c = sign(k) * f64::from(k + 1);
+                state.position += c * t.powi(k);
+                if k >= 1 {
+                    state.velocity += c * f64::from(k) * t.powi(k - 1);
+                }
+                if k >= 2 {
+                    state.acceleration += c * f64::from(k * (k - 1)) * t.powi(k - 2);
+                }
+            }
+            state
+        };
+        let trajectory = ExpressionTrajectory::parse(&text).unwrap();
+        for t in [0.0, 0.3, 0.5] {
+            let (got, want) = (trajectory.evaluate(t), exact(t));
+            assert_close(got.position, want.position, 1e-12, "position");
+            assert_close(got.velocity, want.velocity, 1e-12, "velocity");
+            assert_close(got.acceleration, want.acceleration, 1e-11, "acceleration");
+        }
     }
 
     #[test]
