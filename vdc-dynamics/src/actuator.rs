@@ -82,6 +82,43 @@ pub fn coulomb_shape(x: f64, smoothing: f64) -> f64 {
     }
 }
 
+/// A joint friction law for the simulated plant, used in place of the built-in Coulomb and viscous law of
+/// each joint's [`Actuator`] (whose rotor inertia still applies).
+///
+/// Any `Fn(usize, f64) -> f64 + Send + Sync` closure is one: it receives the joint's index (model order)
+/// and velocity and returns the friction effort, which opposes the motion (`τ - f(q̇)` drives the joint).
+/// The controller is not told about it: a law its regressor cannot represent (here a Stribeck dip) is a
+/// model error the feedback has to absorb.
+///
+/// ```
+/// use vdc_dynamics::actuator::FrictionModel;
+///
+/// // Coulomb 0.4 N·m with a Stribeck peak of 0.6 N·m at rest, smoothed over 0.01 rad/s, plus viscous
+/// // 0.05 N·m·s/rad; joint 0 has twice the friction of the others.
+/// let stribeck = |joint: usize, qd: f64| {
+///     let scale = if joint == 0 { 2.0 } else { 1.0 };
+///     let level = 0.4 + 0.2 * (-(qd / 0.1).powi(2)).exp();
+///     scale * (level * (qd / 0.01).tanh() + 0.05 * qd)
+/// };
+/// assert!(stribeck.friction(1, 1.0) > 0.4);
+/// assert_eq!(stribeck.friction(1, 0.0), 0.0);
+/// assert!(stribeck.friction(0, -1.0) < -0.8);
+/// ```
+pub trait FrictionModel: Send + Sync {
+    /// Friction effort (N·m, or N for a prismatic joint) of joint `joint` moving at `qd`.
+    fn friction(&self, joint: usize, qd: f64) -> f64;
+}
+
+impl<F> FrictionModel for F
+where
+    F: Fn(usize, f64) -> f64 + Send + Sync,
+{
+    #[inline]
+    fn friction(&self, joint: usize, qd: f64) -> f64 {
+        self(joint, qd)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -6,6 +6,7 @@ pub mod actuator;
 pub mod adaptation;
 pub mod controller;
 pub mod error;
+pub mod external;
 pub mod forward_dynamics;
 pub mod inverse_dynamics;
 pub mod plant;
@@ -15,10 +16,14 @@ pub mod robot;
 pub mod simulation;
 pub mod trajectory;
 
-pub use actuator::Actuator;
+pub use actuator::{Actuator, FrictionModel};
 pub use adaptation::{BoundRule, ProjectedEstimates};
 pub use controller::{ControllerSettings, JointGains, Parameterization, VdcController};
 pub use error::DynamicsError;
+pub use external::{
+    ExternalLoad, ExternalWrenches, WrenchFrame, forward_dynamics_with_external,
+    inverse_dynamics_with_external,
+};
 pub use forward_dynamics::forward_dynamics;
 pub use inverse_dynamics::{DynamicsWorkspace, inverse_dynamics, mass_matrix};
 pub use plant::Plant;

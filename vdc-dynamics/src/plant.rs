@@ -1,10 +1,42 @@
 //! The simulated plant: the robot's true dynamics (forward dynamics with rotor inertia and friction)
 //! integrated by fixed-step fourth-order Runge–Kutta under a zero-order-hold torque. It shares no code
 //! path with the controller beyond the kinematic helpers; it is the stand-in for the real robot.
+//!
+//! Two extension points change what the plant is without the controller knowing: external loads
+//! ([`Plant::add_load`]: a payload, a contact force) that act in every integration stage and in the true
+//! cut forces, and a friction law of one's own ([`Plant::set_friction_model`]) in place of each actuator's
+//! Coulomb and viscous law. Without them the plant runs the plain forward dynamics.
+//!
+//! ```
+//! use vdc_dynamics::{ExternalLoad, Plant, Robot};
+//! use vdc_graph::{Inertial, JointSpec, RobotBuilder};
+//!
+//! let model = RobotBuilder::new("arm")
+//!     .link("base")
+//!     .body("link", Inertial::solid_box(1.0, [0.25, 0.0, 0.0], [0.5, 0.05, 0.05]))
+//!     .revolute("shoulder", "base", "link", JointSpec::new().axis([0.0, 1.0, 0.0]))
+//!     .frame("tool", "link", JointSpec::new().xyz([0.5, 0.0, 0.0]))
+//!     .build()?;
+//! let mut plant = Plant::new(Robot::new(model), &[0.0], &[0.0])?;
+//! // A 1 kg payload at the tool, and a Stribeck-like friction law.
+//! let payload = ExternalLoad::weight(plant.robot().model(), "tool", 1.0, [0.0; 3], [0.0, 0.0, -9.81])?;
+//! plant.add_load(payload)?;
+//! plant.set_friction_model(|_joint: usize, qd: f64| (0.3 + 0.2 * (-qd * qd / 0.01).exp()) * (qd / 0.01).tanh());
+//! // Holding the arm level now takes the link's and the payload's weight: 0.25·1·9.81 + 0.5·1·9.81 N·m
+//! // about the y axis (negative: x cross -z is +y, so the motor pushes back the other way).
+//! let mut qdd = [0.0];
+//! plant.accelerations(&[-0.75 * 9.81], &mut qdd)?;
+//! assert!(qdd[0].abs() < 1e-9);
+//! # Ok::<(), vdc_dynamics::DynamicsError>(())
+//! ```
+
+use std::sync::Arc;
 
 use vdc_graph::spatial::SpatialVector;
 
+use crate::actuator::{Actuator, FrictionModel};
 use crate::error::DynamicsError;
+use crate::external::{ExternalLoad, ExternalWrenches, subtract_cut_forces};
 use crate::forward_dynamics::forward_dynamics;
 use crate::inverse_dynamics::{DynamicsWorkspace, inverse_dynamics};
 use crate::robot::Robot;
@@ -25,6 +57,86 @@ pub struct Plant {
     dq: [Vec<f64>; 4],
     dqd: [Vec<f64>; 4],
     scratch: Vec<f64>,
+    environment: Environment,
+}
+
+/// What acts on the plant besides the applied torque: external loads and a friction law of one's own.
+#[derive(Debug, Clone)]
+struct Environment {
+    loads: Vec<ExternalLoad>,
+    external: ExternalWrenches,
+    friction: Option<FrictionOverride>,
+    effective_tau: Vec<f64>,
+}
+
+/// A friction law replacing the actuators' own, with the robot whose actuators keep only their rotor
+/// inertia (so the forward dynamics adds no friction of its own).
+#[derive(Clone)]
+struct FrictionOverride {
+    law: Arc<dyn FrictionModel>,
+    frictionless: Robot,
+}
+
+impl std::fmt::Debug for FrictionOverride {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("FrictionOverride").finish_non_exhaustive()
+    }
+}
+
+impl Environment {
+    fn new(robot: &Robot) -> Environment {
+        Environment {
+            loads: Vec::new(),
+            external: ExternalWrenches::new(robot.model()),
+            friction: None,
+            effective_tau: vec![0.0; robot.dof()],
+        }
+    }
+
+    /// Joint accelerations of the true plant at `(q, q̇)` under `tau`.
+    fn accelerations(
+        &mut self,
+        robot: &Robot,
+        ws: &mut DynamicsWorkspace,
+        q: &[f64],
+        qd: &[f64],
+        tau: &[f64],
+        qdd: &mut [f64],
+    ) -> Result<(), DynamicsError> {
+        if self.loads.is_empty() && self.friction.is_none() {
+            return forward_dynamics(robot, ws, q, qd, tau, qdd);
+        }
+        robot.check_joint_values("q", q)?;
+        robot.check_joint_values("qd", qd)?;
+        robot.check_joint_values("tau", tau)?;
+        let model = robot.model();
+        self.effective_tau.copy_from_slice(tau);
+        if !self.loads.is_empty() {
+            self.external.set_loads(model, q, &self.loads);
+            let efforts = self.external.joint_efforts(model, q)?;
+            for (t, e) in self.effective_tau.iter_mut().zip(efforts) {
+                *t += e;
+            }
+        }
+        let dynamics = match &self.friction {
+            Some(custom) => {
+                for (j, (t, v)) in self.effective_tau.iter_mut().zip(qd).enumerate() {
+                    let friction = custom.law.friction(j, *v);
+                    if !friction.is_finite() {
+                        return Err(DynamicsError::NonFinite {
+                            what: "friction",
+                            joint: model.joints()[j].name.clone(),
+                            value: friction,
+                        });
+                    }
+                    *t -= friction;
+                }
+                &custom.frictionless
+            }
+            None => robot,
+        };
+        forward_dynamics(dynamics, ws, q, qd, &self.effective_tau, qdd)
+    }
 }
 
 impl Plant {
@@ -45,8 +157,68 @@ impl Plant {
             dq: [zeros(), zeros(), zeros(), zeros()],
             dqd: [zeros(), zeros(), zeros(), zeros()],
             scratch: zeros(),
+            environment: Environment::new(&robot),
             robot,
         })
+    }
+
+    /// Adds a constant external load (a payload's weight, a contact force), applied from now on in every
+    /// integration stage and in [`Plant::cut_forces`]. The controller is not told about it.
+    pub fn add_load(&mut self, load: ExternalLoad) -> Result<(), DynamicsError> {
+        load.check(self.robot.model())?;
+        self.environment.loads.push(load);
+        Ok(())
+    }
+
+    /// Removes every external load.
+    pub fn clear_loads(&mut self) {
+        self.environment.loads.clear();
+    }
+
+    /// The external loads acting on the plant.
+    pub fn loads(&self) -> &[ExternalLoad] {
+        &self.environment.loads
+    }
+
+    /// The external loads as wrenches at each body's frame, by body index, at the plant's current state.
+    pub fn external_wrenches(&mut self) -> &[SpatialVector] {
+        let env = &mut self.environment;
+        env.external
+            .set_loads(self.robot.model(), &self.q, &env.loads);
+        env.external.wrenches()
+    }
+
+    /// Replaces the built-in Coulomb and viscous friction of every actuator by `law` (a [`FrictionModel`],
+    /// e.g. a closure `|joint, qd| ...`); rotor inertias stay. The stability certificate still counts the
+    /// actuators' own Coulomb levels as the true parameters, so with a law of one's own it is indicative
+    /// only.
+    pub fn set_friction_model(&mut self, law: impl FrictionModel + 'static) {
+        let mut frictionless = self.robot.clone();
+        let without: Vec<Actuator> = self
+            .robot
+            .actuators()
+            .iter()
+            .map(|a| Actuator {
+                coulomb: 0.0,
+                viscous: 0.0,
+                ..*a
+            })
+            .collect();
+        for (joint, actuator) in self.robot.model().joints().iter().zip(without) {
+            // The actuator is valid (zeroed friction of a valid one) and the joint exists.
+            if let Ok(robot) = frictionless.clone().with_actuator(&joint.name, actuator) {
+                frictionless = robot;
+            }
+        }
+        self.environment.friction = Some(FrictionOverride {
+            law: Arc::new(law),
+            frictionless,
+        });
+    }
+
+    /// Goes back to each actuator's built-in friction law.
+    pub fn clear_friction_model(&mut self) {
+        self.environment.friction = None;
     }
 
     /// The true robot.
@@ -128,7 +300,7 @@ impl Plant {
                 self.stage_qd[i] = self.qd[i] + STAGE[k] * h * dqd_prev;
             }
             self.dq[k].copy_from_slice(&self.stage_qd);
-            forward_dynamics(
+            self.environment.accelerations(
                 &self.robot,
                 &mut self.ws,
                 &self.stage_q,
@@ -148,12 +320,13 @@ impl Plant {
 
     /// Joint accelerations now, under `tau`.
     pub fn accelerations(&mut self, tau: &[f64], qdd: &mut [f64]) -> Result<(), DynamicsError> {
-        forward_dynamics(&self.robot, &mut self.ws, &self.q, &self.qd, tau, qdd)
+        self.environment
+            .accelerations(&self.robot, &mut self.ws, &self.q, &self.qd, tau, qdd)
     }
 
     /// The true cut forces `^{B}F` (what each joint exerts on its body) and body velocities now, for the
-    /// accelerations `qdd` the plant has under the applied torque, with the true robot they belong to. Unmeasurable on hardware; the stability
-    /// certificate uses them.
+    /// accelerations `qdd` the plant has under the applied torque, with the true robot they belong to.
+    /// External loads are included. Unmeasurable on hardware; the stability certificate uses them.
     pub fn cut_forces(
         &mut self,
         qdd: &[f64],
@@ -166,6 +339,110 @@ impl Plant {
             qdd,
             &mut self.scratch,
         )?;
+        let env = &mut self.environment;
+        if !env.loads.is_empty() {
+            env.external
+                .set_loads(self.robot.model(), &self.q, &env.loads);
+            subtract_cut_forces(
+                &self.robot,
+                &mut self.ws,
+                &self.q,
+                &mut env.external,
+                &mut self.scratch,
+            )?;
+        }
         Ok((&self.robot, &self.ws.forces, &self.ws.velocities))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+    use vdc_graph::{Inertial, JointSpec, RobotBuilder};
+
+    fn plant() -> Plant {
+        let model = RobotBuilder::new("arm")
+            .link("base")
+            .body(
+                "a",
+                Inertial::solid_box(2.0, [0.2, 0.0, 0.0], [0.4, 0.05, 0.05]),
+            )
+            .body(
+                "b",
+                Inertial::solid_box(1.0, [0.15, 0.0, 0.0], [0.3, 0.04, 0.04]),
+            )
+            .revolute("j1", "base", "a", JointSpec::new().axis([0.0, 1.0, 0.0]))
+            .revolute(
+                "j2",
+                "a",
+                "b",
+                JointSpec::new().xyz([0.4, 0.0, 0.0]).axis([0.0, 0.6, 0.8]),
+            )
+            .frame("tool", "b", JointSpec::new().xyz([0.3, 0.0, 0.0]))
+            .build()
+            .unwrap();
+        let robot = Robot::new(model)
+            .with_actuators(Actuator {
+                rotor_inertia: 0.2,
+                coulomb: 0.3,
+                viscous: 0.1,
+                coulomb_smoothing: 0.01,
+            })
+            .unwrap();
+        Plant::new(robot, &[0.3, -0.6], &[0.5, -0.8]).unwrap()
+    }
+
+    /// A friction closure equal to the built-in law changes nothing.
+    #[test]
+    fn a_friction_model_replaces_the_built_in_law() {
+        let mut p = plant();
+        let tau = [1.0, -0.5];
+        let (mut built_in, mut custom) = ([0.0; 2], [0.0; 2]);
+        p.accelerations(&tau, &mut built_in).unwrap();
+        let actuator = p.robot().actuators()[0];
+        p.set_friction_model(move |_j: usize, qd: f64| actuator.friction(qd));
+        p.accelerations(&tau, &mut custom).unwrap();
+        assert_relative_eq!(built_in.as_slice(), custom.as_slice(), epsilon = 1e-12);
+        p.set_friction_model(|_j: usize, _qd: f64| f64::NAN);
+        assert!(matches!(
+            p.accelerations(&tau, &mut custom),
+            Err(DynamicsError::NonFinite {
+                what: "friction",
+                ..
+            })
+        ));
+        p.clear_friction_model();
+        p.accelerations(&tau, &mut custom).unwrap();
+        assert_eq!(built_in, custom);
+    }
+
+    /// With a load and a friction law, the true cut forces balance the applied torque joint by joint:
+    /// `τ = Sᵀ F + I_m q̈ + f(q̇)`.
+    #[test]
+    fn cut_forces_carry_the_load() {
+        let mut p = plant();
+        let model = p.robot().model().clone();
+        p.add_load(
+            ExternalLoad::weight(&model, "tool", 1.5, [0.05, 0.0, 0.0], [0.0, 0.0, -9.81]).unwrap(),
+        )
+        .unwrap();
+        p.set_friction_model(|j: usize, qd: f64| (0.2 + 0.1 * j as f64) * (qd / 0.02).tanh());
+        let tau = [3.0, -1.0];
+        let mut qdd = [0.0; 2];
+        p.accelerations(&tau, &mut qdd).unwrap();
+        let qd = p.qd().to_vec();
+        let (robot, forces, _) = p.cut_forces(&qdd).unwrap();
+        for j in 0..2 {
+            let joint = &robot.model().joints()[j];
+            let balance = joint.motion_subspace.dot(&forces[joint.child_body])
+                + robot.actuators()[j].rotor_inertia * qdd[j]
+                + (0.2 + 0.1 * j as f64) * (qd[j] / 0.02).tanh();
+            assert_relative_eq!(balance, tau[j], epsilon = 1e-10);
+        }
+        assert_eq!(p.loads().len(), 1);
+        assert!(p.external_wrenches()[2].norm() > 14.0);
+        p.clear_loads();
+        assert!(p.external_wrenches().iter().all(|w| w.norm() == 0.0));
     }
 }
