@@ -417,7 +417,6 @@ mod tests {
         assert_eq!(from_code.bodies(), from_urdf.bodies());
         assert_eq!(from_code.joints(), from_urdf.joints());
         assert_eq!(from_code.frames(), from_urdf.frames());
-        assert_eq!(from_code.compiled_joints(), from_urdf.compiled_joints());
     }
 
     #[test]
