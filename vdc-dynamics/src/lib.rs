@@ -9,6 +9,7 @@ pub mod error;
 pub mod external;
 pub mod forward_dynamics;
 pub mod inverse_dynamics;
+pub mod named;
 pub mod plant;
 pub mod power;
 pub mod rigid_body;
@@ -26,6 +27,7 @@ pub use external::{
 };
 pub use forward_dynamics::forward_dynamics;
 pub use inverse_dynamics::{DynamicsWorkspace, inverse_dynamics, mass_matrix};
+pub use named::{body_gain_from_bandwidth, trajectories_by_name};
 pub use plant::Plant;
 pub use power::{StabilityMonitor, StabilityReport};
 pub use robot::Robot;
