@@ -215,11 +215,8 @@ impl Workload {
             .clone()
             .with_actuators(Actuator::with_armature(ARMATURE))?;
         let settings = ControllerSettings::uniform(n, JointGains::default());
-        let adaptive = VdcController::new(
-            fd_robot.clone(),
-            settings.clone(),
-            trajectories(&states, n),
-        )?;
+        let adaptive =
+            VdcController::new(fd_robot.clone(), settings.clone(), trajectories(&states, n))?;
         let fixed = VdcController::new(
             fd_robot.clone(),
             ControllerSettings {
@@ -267,9 +264,14 @@ impl Workload {
     pub fn run(&mut self, operation: Operation, k: usize) -> Result<f64, DynamicsError> {
         let s = &self.states[k % self.states.len()];
         match operation {
-            Operation::InverseDynamics => {
-                inverse_dynamics(&self.robot, &mut self.ws, &s.q, &s.qd, &s.qdd, &mut self.out)?
-            }
+            Operation::InverseDynamics => inverse_dynamics(
+                &self.robot,
+                &mut self.ws,
+                &s.q,
+                &s.qd,
+                &s.qdd,
+                &mut self.out,
+            )?,
             Operation::ForwardDynamics => forward_dynamics(
                 &self.fd_robot,
                 &mut self.fd_ws,

@@ -10,17 +10,15 @@
 //!
 //! All buffers live in the controller; a step allocates nothing.
 
-use nalgebra::{Vector3, Vector6};
-use vdc_graph::kinematics::{propagate_required_motion, propagate_velocities, update_placements};
-use vdc_graph::propagation::{back_propagate_forces, joint_efforts};
+use nalgebra::Vector3;
 use vdc_graph::spatial::{SpatialVector, Transform, angular, spatial};
 
 use crate::actuator::coulomb_shape;
 use crate::adaptation::{BoundRule, ProjectedEstimates};
 use crate::error::DynamicsError;
+use crate::inverse_dynamics::{all_finite, check_joint_values};
 use crate::rigid_body::{
-    PHYSICAL_PARAMETERS, PhysicalParameters, PhysicalRegressor, ZHU_PARAMETERS, ZhuParameters,
-    ZhuRegressor, physical_regressor, zhu_regressor,
+    PHYSICAL_PARAMETERS, ZHU_PARAMETERS, physical_force_and_signal, zhu_force_and_signal,
 };
 use crate::robot::Robot;
 use crate::trajectory::{DesiredState, JointTrajectory};
@@ -313,8 +311,8 @@ impl VdcController {
                 message: format!("{t} is not finite"),
             });
         }
-        self.robot.check_joint_values("q", q)?;
-        self.robot.check_joint_values("qd", qd)?;
+        check_joint_values(&self.robot, "q", q)?;
+        check_joint_values(&self.robot, "qd", qd)?;
         if tau.len() != n {
             return Err(DynamicsError::WrongLength {
                 what: "tau",
@@ -350,53 +348,65 @@ impl VdcController {
             snap.qd_r[j] = d.velocity + lambda * (d.position - q[j]);
             snap.qdd_r[j] = d.acceleration + lambda * (d.velocity - qd[j]);
         }
-        update_placements(model, q, &mut snap.placements);
-        propagate_velocities(model, &snap.placements, qd, &mut snap.velocities);
-        let root_acceleration = spatial(&(-self.robot.gravity()), &Vector3::zeros());
-        propagate_required_motion(
-            model,
-            &snap.placements,
-            qd,
-            &snap.qd_r,
-            &snap.qdd_r,
-            &root_acceleration,
-            &mut snap.velocities_r,
-            &mut snap.accelerations_r,
-        );
-
-        // Required net force of every body, and its adaptation signal s = Yᵀ(V_r - V).
+        // One forward pass: placements, measured V, required V_r and d/dt V_r, and each body's required
+        // net force F*_r = Y θ̂ + K (V_r - V) with its adaptation signal s = Yᵀ (V_r - V).
+        let joints = model.compiled_joints();
         let p = self.settings.parameterization.len();
         let theta = &self.parameters.estimate;
+        let root_acceleration = spatial(&(-self.robot.gravity()), &Vector3::zeros());
+        snap.placements[0] = Transform::identity();
+        snap.velocities[0] = SpatialVector::zeros();
+        snap.velocities_r[0] = SpatialVector::zeros();
+        snap.accelerations_r[0] = root_acceleration;
         snap.forces_r[0] = SpatialVector::zeros();
-        for b in 1..model.bodies().len() {
-            let v = &snap.velocities[b];
-            let vr = &snap.velocities_r[b];
+        for (j, joint) in joints.iter().enumerate() {
+            let b = j + 1;
+            let parent = joint.parent;
+            let x = joint.placement_at(q[j]);
+            let mut v = x.velocity_to_child(&snap.velocities[parent]);
+            joint.add_motion(&mut v, qd[j]);
+            let carried = x.velocity_to_child(&snap.velocities_r[parent]);
+            let mut acceleration = x.velocity_to_child(&snap.accelerations_r[parent]);
+            joint.add_motion(&mut acceleration, snap.qdd_r[j]);
+            joint.add_motion_cross(&mut acceleration, &carried, qd[j]);
+            let mut vr = carried;
+            joint.add_motion(&mut vr, snap.qd_r[j]);
+
             let error = vr - v;
-            let gains = &self.settings.gains[b - 1];
-            let damping = Vector6::from_column_slice(&gains.k_body).component_mul(&error);
-            let offset = (b - 1) * p;
+            let k = &self.settings.gains[j].k_body;
+            let damping = SpatialVector::new(
+                k[0] * error[0],
+                k[1] * error[1],
+                k[2] * error[2],
+                k[3] * error[3],
+                k[4] * error[4],
+                k[5] * error[5],
+            );
+            let offset = j * p;
+            let estimate = &theta[offset..offset + p];
             let s = &mut self.s[offset..offset + p];
             let model_force = match self.settings.parameterization {
                 Parameterization::Zhu13 => {
-                    let mut y = ZhuRegressor::zeros();
-                    zhu_regressor(&angular(v), vr, &snap.accelerations_r[b], &mut y);
-                    let estimate = ZhuParameters::from_column_slice(&theta[offset..offset + p]);
-                    s.copy_from_slice((y.transpose() * error).as_slice());
-                    y * estimate
+                    zhu_force_and_signal(&angular(&v), &vr, &acceleration, estimate, &error, s)
                 }
                 Parameterization::Physical10 => {
-                    let mut y = PhysicalRegressor::zeros();
-                    physical_regressor(v, vr, &snap.accelerations_r[b], &mut y);
-                    let estimate =
-                        PhysicalParameters::from_column_slice(&theta[offset..offset + p]);
-                    s.copy_from_slice((y.transpose() * error).as_slice());
-                    y * estimate
+                    physical_force_and_signal(&v, &vr, &acceleration, estimate, &error, s)
                 }
             };
+            snap.placements[b] = x;
+            snap.velocities[b] = v;
+            snap.velocities_r[b] = vr;
+            snap.accelerations_r[b] = acceleration;
             snap.forces_r[b] = model_force + damping;
         }
-        back_propagate_forces(model, &snap.placements, &mut snap.forces_r);
-        joint_efforts(model, &snap.forces_r, &mut snap.tau_ar);
+        // Backward pass: required cut forces F_r and the joints' share τ_ar = Sᵀ F_r.
+        for (j, joint) in joints.iter().enumerate().rev() {
+            let b = j + 1;
+            let f = snap.forces_r[b];
+            snap.tau_ar[j] = joint.project(&f);
+            let carried = snap.placements[b].force_to_parent(&f);
+            snap.forces_r[joint.parent] += carried;
+        }
 
         // Joint (actuator) control and its adaptation signal.
         let base = n * p;
@@ -415,7 +425,9 @@ impl VdcController {
             }
             tau[j] = feedforward + self.settings.gains[j].k_joint * error + snap.tau_ar[j];
         }
-        if let Some(j) = tau.iter().position(|x| !x.is_finite()) {
+        if !all_finite(tau)
+            && let Some(j) = tau.iter().position(|x| !x.is_finite())
+        {
             return Err(DynamicsError::NonFinite {
                 what: "computed torque",
                 joint: model.joints()[j].name.clone(),

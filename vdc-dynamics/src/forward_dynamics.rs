@@ -2,13 +2,229 @@
 //! inertia (armature) and joint friction. This is the plant's own code path: it shares the kinematic
 //! helpers with inverse dynamics but none of the controller, and is checked against an independent
 //! implementation and against `τ = ID(q, q̇, FD(q, q̇, τ))`.
+//!
+//! The articulated inertias are symmetric 6×6 matrices kept as three 3×3 blocks, and carrying one to the
+//! parent body (`U I Uᵀ`) is done as a rotation of each block followed by the translation's cross
+//! products, never as 6×6 products.
 
-use vdc_graph::kinematics::update_placements;
-use vdc_graph::spatial::{force_cross, motion_cross};
+use nalgebra::{Matrix3, Vector3};
+use vdc_graph::kinematics::{CompiledJoint, JointMotion};
+use vdc_graph::spatial::{SpatialVector, Transform, angular, linear, spatial};
 
 use crate::error::DynamicsError;
-use crate::inverse_dynamics::{DynamicsWorkspace, check_output, root_acceleration};
+use crate::inverse_dynamics::{
+    DynamicsWorkspace, check_joint_values, check_output, friction, root_acceleration,
+};
+use crate::rigid_body::RigidBodyInertia;
 use crate::robot::Robot;
+
+/// A symmetric 3×3 matrix by its six independent entries.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub(crate) struct Symmetric3 {
+    xx: f64,
+    yy: f64,
+    zz: f64,
+    xy: f64,
+    xz: f64,
+    yz: f64,
+}
+
+impl Symmetric3 {
+    fn from_matrix(m: &Matrix3<f64>) -> Self {
+        Self {
+            xx: m[(0, 0)],
+            yy: m[(1, 1)],
+            zz: m[(2, 2)],
+            xy: 0.5 * (m[(0, 1)] + m[(1, 0)]),
+            xz: 0.5 * (m[(0, 2)] + m[(2, 0)]),
+            yz: 0.5 * (m[(1, 2)] + m[(2, 1)]),
+        }
+    }
+
+    #[cfg(test)]
+    fn to_matrix(self) -> Matrix3<f64> {
+        Matrix3::new(
+            self.xx, self.xy, self.xz, self.xy, self.yy, self.yz, self.xz, self.yz, self.zz,
+        )
+    }
+
+    #[inline(always)]
+    fn mul(&self, v: &Vector3<f64>) -> Vector3<f64> {
+        Vector3::new(
+            self.xx * v.x + self.xy * v.y + self.xz * v.z,
+            self.xy * v.x + self.yy * v.y + self.yz * v.z,
+            self.xz * v.x + self.yz * v.y + self.zz * v.z,
+        )
+    }
+
+    /// Column `k` (= row `k`).
+    #[inline(always)]
+    fn column(&self, k: usize) -> Vector3<f64> {
+        match k {
+            0 => Vector3::new(self.xx, self.xy, self.xz),
+            1 => Vector3::new(self.xy, self.yy, self.yz),
+            _ => Vector3::new(self.xz, self.yz, self.zz),
+        }
+    }
+
+    /// `self -= a bᵀ` for `a bᵀ` known to be symmetric (here `a = u`, `b = u / d`).
+    #[inline(always)]
+    fn sub_outer(&mut self, a: &Vector3<f64>, b: &Vector3<f64>) {
+        self.xx -= a.x * b.x;
+        self.yy -= a.y * b.y;
+        self.zz -= a.z * b.z;
+        self.xy -= a.x * b.y;
+        self.xz -= a.x * b.z;
+        self.yz -= a.y * b.z;
+    }
+
+    /// `R S Rᵀ`.
+    #[inline(always)]
+    fn rotated(&self, r: &Matrix3<f64>) -> Symmetric3 {
+        // M = R S, column by column; then only the upper triangle of M Rᵀ.
+        let m0 = r * self.column(0);
+        let m1 = r * self.column(1);
+        let m2 = r * self.column(2);
+        let row = |i: usize| Vector3::new(r[(i, 0)], r[(i, 1)], r[(i, 2)]);
+        let (r0, r1, r2) = (row(0), row(1), row(2));
+        // (M Rᵀ)_ij = Σ_k M_ik R_jk = (m0 R_j0 + m1 R_j1 + m2 R_j2)_i
+        let c0 = m0 * r0.x + m1 * r0.y + m2 * r0.z;
+        let c1 = m0 * r1.x + m1 * r1.y + m2 * r1.z;
+        Symmetric3 {
+            xx: c0.x,
+            xy: c0.y,
+            xz: c0.z,
+            yy: c1.y,
+            yz: c1.z,
+            zz: m0.z * r2.x + m1.z * r2.y + m2.z * r2.z,
+        }
+    }
+
+    #[inline(always)]
+    fn add_assign(&mut self, o: &Symmetric3) {
+        self.xx += o.xx;
+        self.yy += o.yy;
+        self.zz += o.zz;
+        self.xy += o.xy;
+        self.xz += o.xz;
+        self.yz += o.yz;
+    }
+}
+
+/// A symmetric spatial inertia `[[A, B], [Bᵀ, C]]` (linear first), as the articulated-body algorithm
+/// accumulates it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct ArticulatedInertia {
+    a: Symmetric3,
+    b: Matrix3<f64>,
+    c: Symmetric3,
+}
+
+impl Default for ArticulatedInertia {
+    fn default() -> Self {
+        Self {
+            a: Symmetric3::default(),
+            b: Matrix3::zeros(),
+            c: Symmetric3::default(),
+        }
+    }
+}
+
+impl ArticulatedInertia {
+    /// A rigid body's `M_A = [[m I, -(h×)], [(h×), I_O]]`.
+    #[inline(always)]
+    fn rigid(inertia: &RigidBodyInertia) -> Self {
+        let m = inertia.mass;
+        let h = inertia.first_moment;
+        let io = &inertia.inertia_origin;
+        Self {
+            a: Symmetric3 {
+                xx: m,
+                yy: m,
+                zz: m,
+                xy: 0.0,
+                xz: 0.0,
+                yz: 0.0,
+            },
+            b: Matrix3::new(0.0, h.z, -h.y, -h.z, 0.0, h.x, h.y, -h.x, 0.0),
+            c: Symmetric3::from_matrix(io),
+        }
+    }
+
+    /// `I x`.
+    #[inline(always)]
+    fn mul(&self, x: &SpatialVector) -> SpatialVector {
+        let (l, w) = (linear(x), angular(x));
+        spatial(
+            &(self.a.mul(&l) + self.b * w),
+            &(self.b.tr_mul(&l) + self.c.mul(&w)),
+        )
+    }
+
+    /// `I S`.
+    #[inline(always)]
+    fn mul_subspace(&self, joint: &CompiledJoint) -> SpatialVector {
+        match joint.motion {
+            JointMotion::RevoluteAligned { axis, sign } => {
+                let top = self.b.column(axis) * sign;
+                let bottom = self.c.column(axis) * sign;
+                spatial(&top, &bottom)
+            }
+            JointMotion::Revolute { axis, .. } => spatial(&(self.b * axis), &self.c.mul(&axis)),
+            JointMotion::Prismatic { axis, .. } => {
+                spatial(&self.a.mul(&axis), &self.b.tr_mul(&axis))
+            }
+        }
+    }
+
+    /// `I - u uᵀ / d`, given `u` and `u / d`.
+    #[inline(always)]
+    fn reduce(&mut self, u: &SpatialVector, u_over_d: &SpatialVector) {
+        let (ul, uw) = (linear(u), angular(u));
+        let (kl, kw) = (linear(u_over_d), angular(u_over_d));
+        self.a.sub_outer(&ul, &kl);
+        self.b -= ul * kw.transpose();
+        self.c.sub_outer(&uw, &kw);
+    }
+
+    /// `self += U I Uᵀ` with `U = [[R, 0], [(r×) R, R]]` the transform `x` of the child's frame.
+    #[inline(always)]
+    fn add_transformed(&mut self, child: &ArticulatedInertia, x: &Transform) {
+        let r = &x.rotation;
+        let t = &x.translation;
+        // Rotation: A1 = R A Rᵀ, B1 = R B Rᵀ, C1 = R C Rᵀ.
+        let a1 = child.a.rotated(r);
+        let b1 = r * child.b * r.transpose();
+        let c1 = child.c.rotated(r);
+        // Translation T = [[I, 0], [(t×), I]]: A2 = A1, B2 = B1 - A1 (t×),
+        // C2 = C1 + (t×) B1 + ((t×) B1)ᵀ - (t×) A1 (t×).
+        // With G = (t×) A1 (column j = t × A1_j): A1 (t×) = -Gᵀ.
+        let g0 = t.cross(&a1.column(0));
+        let g1 = t.cross(&a1.column(1));
+        let g2 = t.cross(&a1.column(2));
+        // B2 = B1 + Gᵀ, whose row i is g_i.
+        let b2 = b1 + Matrix3::new(g0.x, g0.y, g0.z, g1.x, g1.y, g1.z, g2.x, g2.y, g2.z);
+        // K = (t×) B1, column j = t × B1_j.
+        let k0 = t.cross(&b1.column(0));
+        let k1 = t.cross(&b1.column(1));
+        let k2 = t.cross(&b1.column(2));
+        // -(t×) A1 (t×) = (t×) Gᵀ, column j = t × (row j of G) = t × (G_0j, G_1j, G_2j).
+        let h0 = t.cross(&Vector3::new(g0.x, g1.x, g2.x));
+        let h1 = t.cross(&Vector3::new(g0.y, g1.y, g2.y));
+        let h2z = t.x * g1.z - t.y * g0.z;
+        let c2 = Symmetric3 {
+            xx: c1.xx + 2.0 * k0.x + h0.x,
+            yy: c1.yy + 2.0 * k1.y + h1.y,
+            zz: c1.zz + 2.0 * k2.z + h2z,
+            xy: c1.xy + k1.x + k0.y + h1.x,
+            xz: c1.xz + k2.x + k0.z + h0.z,
+            yz: c1.yz + k2.y + k1.z + h1.z,
+        };
+        self.a.add_assign(&a1);
+        self.b += b2;
+        self.c.add_assign(&c2);
+    }
+}
 
 /// Joint accelerations `qdd` produced by efforts `tau` at state `(q, qd)`, with gravity, rotor inertia and
 /// friction (`τ - f(q̇)` drives the joint). Allocates nothing.
@@ -20,66 +236,133 @@ pub fn forward_dynamics(
     tau: &[f64],
     qdd: &mut [f64],
 ) -> Result<(), DynamicsError> {
-    robot.check_joint_values("q", q)?;
-    robot.check_joint_values("qd", qd)?;
-    robot.check_joint_values("tau", tau)?;
+    check_joint_values(robot, "q", q)?;
+    check_joint_values(robot, "qd", qd)?;
+    check_joint_values(robot, "tau", tau)?;
     check_output(robot, "qdd", qdd)?;
-    let model = robot.model();
-    let joints = model.joints();
-    update_placements(model, q, &mut ws.placements);
+    ws.check_fits(robot)?;
+    let joints = robot.model().compiled_joints();
+    let inertias = robot.inertias();
+    let actuators = robot.actuators();
 
-    // Pass 1, root to tips: velocities, velocity-product accelerations, bias forces.
-    ws.velocities[0].fill(0.0);
-    ws.articulated[0] = robot.inertia_matrices()[0];
+    // Pass 1, root to tips: placements, velocities, velocity-product accelerations, bias forces.
+    ws.placements[0] = Transform::identity();
+    ws.velocities[0] = SpatialVector::zeros();
     for (j, joint) in joints.iter().enumerate() {
-        let b = joint.child_body;
-        let x = &ws.placements[b];
-        let carried = x.velocity_to_child(&ws.velocities[joint.parent_body]);
-        let joint_velocity = joint.motion_subspace * qd[j];
-        let v = carried + joint_velocity;
+        let b = j + 1;
+        let x = joint.placement_at(q[j]);
+        let carried = x.velocity_to_child(&ws.velocities[joint.parent]);
+        let mut coriolis = SpatialVector::zeros();
+        joint.add_motion_cross(&mut coriolis, &carried, qd[j]);
+        let mut v = carried;
+        joint.add_motion(&mut v, qd[j]);
+        ws.placements[b] = x;
         ws.velocities[b] = v;
-        ws.coriolis[b] = motion_cross(&carried, &joint_velocity);
-        ws.articulated[b] = robot.inertia_matrices()[b];
-        ws.bias[b] = force_cross(&v, &robot.inertias()[b].momentum(&v));
+        ws.coriolis[b] = coriolis;
+        ws.bias[b] = inertias[b].bias_force(&v);
+        ws.articulated[b] = ArticulatedInertia::rigid(&inertias[b]);
     }
 
     // Pass 2, tips to root: articulated inertias and bias forces.
     for (j, joint) in joints.iter().enumerate().rev() {
-        let b = joint.child_body;
-        let s = &joint.motion_subspace;
-        let actuator = &robot.actuators()[j];
-        let ia = ws.articulated[b];
-        let u = ia * s;
-        let d = s.dot(&u) + actuator.rotor_inertia;
+        let b = j + 1;
+        let actuator = &actuators[j];
+        let mut ia = ws.articulated[b];
+        let u = ia.mul_subspace(joint);
+        let d = joint.project(&u) + actuator.rotor_inertia;
         if d <= 0.0 || !d.is_finite() {
             return Err(DynamicsError::SingularInertia {
-                joint: joint.name.clone(),
+                joint: robot.model().joints()[j].name.clone(),
             });
         }
-        let residual = tau[j] - actuator.friction(qd[j]) - s.dot(&ws.bias[b]);
+        let residual = tau[j] - friction(actuator, qd[j]) - joint.project(&ws.bias[b]);
         ws.inertia_axis[b] = u;
         ws.joint_inertia[j] = d;
         ws.joint_residual[j] = residual;
-        let p = joint.parent_body;
+        let p = joint.parent;
         if p == 0 {
             continue; // the root is welded to the world: nothing accumulates on it.
         }
-        let reduced = ia - u * u.transpose() / d;
-        let reduced_bias = ws.bias[b] + reduced * ws.coriolis[b] + u * (residual / d);
-        let carry = ws.placements[b].u_matrix();
-        ws.articulated[p] += carry * reduced * carry.transpose();
-        ws.bias[p] += ws.placements[b].force_to_parent(&reduced_bias);
+        let d_inv = 1.0 / d;
+        let u_over_d = u * d_inv;
+        ia.reduce(&u, &u_over_d);
+        let reduced_bias = ws.bias[b] + ia.mul(&ws.coriolis[b]) + u_over_d * residual;
+        let x = &ws.placements[b];
+        ws.bias[p] += x.force_to_parent(&reduced_bias);
+        ws.articulated[p].add_transformed(&ia, x);
     }
 
     // Pass 3, root to tips: accelerations.
     ws.accelerations[0] = root_acceleration(robot);
     for (j, joint) in joints.iter().enumerate() {
-        let b = joint.child_body;
-        let a = ws.placements[b].velocity_to_child(&ws.accelerations[joint.parent_body])
-            + ws.coriolis[b];
+        let b = j + 1;
+        let a =
+            ws.placements[b].velocity_to_child(&ws.accelerations[joint.parent]) + ws.coriolis[b];
         let acc = (ws.joint_residual[j] - ws.inertia_axis[b].dot(&a)) / ws.joint_inertia[j];
         qdd[j] = acc;
-        ws.accelerations[b] = a + joint.motion_subspace * acc;
+        let mut a = a;
+        joint.add_motion(&mut a, acc);
+        ws.accelerations[b] = a;
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+    use nalgebra::{Matrix6, Rotation3};
+    use vdc_graph::Inertial;
+
+    fn matrix(i: &ArticulatedInertia) -> Matrix6<f64> {
+        let mut m = Matrix6::zeros();
+        m.fixed_view_mut::<3, 3>(0, 0).copy_from(&i.a.to_matrix());
+        m.fixed_view_mut::<3, 3>(0, 3).copy_from(&i.b);
+        m.fixed_view_mut::<3, 3>(3, 0).copy_from(&i.b.transpose());
+        m.fixed_view_mut::<3, 3>(3, 3).copy_from(&i.c.to_matrix());
+        m
+    }
+
+    fn sample() -> ArticulatedInertia {
+        let body = RigidBodyInertia::new(&Inertial {
+            mass: 2.5,
+            com: Vector3::new(0.1, -0.05, 0.2),
+            inertia: Matrix3::new(0.3, 0.02, -0.01, 0.02, 0.25, 0.03, -0.01, 0.03, 0.2),
+        });
+        let mut i = ArticulatedInertia::rigid(&body);
+        // Make it a general articulated inertia (A no longer m·I).
+        let u = SpatialVector::new(0.3, -0.2, 0.5, 0.1, 0.7, -0.4);
+        i.reduce(&u, &(u * 0.4));
+        i
+    }
+
+    #[test]
+    fn block_operations_match_the_six_by_six_matrix() {
+        let body = RigidBodyInertia::new(&Inertial {
+            mass: 2.5,
+            com: Vector3::new(0.1, -0.05, 0.2),
+            inertia: Matrix3::new(0.3, 0.02, -0.01, 0.02, 0.25, 0.03, -0.01, 0.03, 0.2),
+        });
+        assert_relative_eq!(
+            matrix(&ArticulatedInertia::rigid(&body)),
+            body.matrix(),
+            epsilon = 1e-15
+        );
+        let i = sample();
+        let x = SpatialVector::new(0.4, 1.1, -0.6, 0.2, -0.9, 0.3);
+        assert_relative_eq!(i.mul(&x), matrix(&i) * x, epsilon = 1e-14);
+        let t = Transform::new(
+            Rotation3::from_euler_angles(0.4, -0.7, 1.1).into_inner(),
+            Vector3::new(0.3, -0.2, 0.5),
+        );
+        let u = t.u_matrix();
+        let mut parent = sample();
+        let before = matrix(&parent);
+        parent.add_transformed(&i, &t);
+        assert_relative_eq!(
+            matrix(&parent),
+            before + u * matrix(&i) * u.transpose(),
+            epsilon = 1e-13
+        );
+    }
 }

@@ -5,11 +5,11 @@
 //! it is checked against an independent implementation.
 
 use nalgebra::DMatrix;
-use vdc_graph::kinematics::{propagate_required_motion, update_placements};
-use vdc_graph::propagation::{back_propagate_forces, joint_efforts};
-use vdc_graph::spatial::{SpatialVector, Transform, angular, spatial};
+use vdc_graph::spatial::{SpatialVector, Transform, spatial};
 
+use crate::actuator::Actuator;
 use crate::error::DynamicsError;
+use crate::forward_dynamics::ArticulatedInertia;
 use crate::robot::Robot;
 
 /// Preallocated buffers for inverse and forward dynamics (Pinocchio's `Data`): per body placements,
@@ -24,7 +24,7 @@ pub struct DynamicsWorkspace {
     pub accelerations: Vec<SpatialVector>,
     /// Net force on entry to the backward pass, cut force `^{B}F` after it.
     pub forces: Vec<SpatialVector>,
-    pub(crate) articulated: Vec<nalgebra::Matrix6<f64>>,
+    pub(crate) articulated: Vec<ArticulatedInertia>,
     pub(crate) bias: Vec<SpatialVector>,
     pub(crate) coriolis: Vec<SpatialVector>,
     pub(crate) inertia_axis: Vec<SpatialVector>,
@@ -42,12 +42,40 @@ impl DynamicsWorkspace {
             velocities: vec![SpatialVector::zeros(); nb],
             accelerations: vec![SpatialVector::zeros(); nb],
             forces: vec![SpatialVector::zeros(); nb],
-            articulated: vec![nalgebra::Matrix6::zeros(); nb],
+            articulated: vec![ArticulatedInertia::default(); nb],
             bias: vec![SpatialVector::zeros(); nb],
             coriolis: vec![SpatialVector::zeros(); nb],
             inertia_axis: vec![SpatialVector::zeros(); nb],
             joint_inertia: vec![0.0; n],
             joint_residual: vec![0.0; n],
+        }
+    }
+
+    /// Checks that the buffers fit `robot` (a workspace built for another robot would not).
+    pub(crate) fn check_fits(&self, robot: &Robot) -> Result<(), DynamicsError> {
+        let nb = robot.model().bodies().len();
+        let sizes = [
+            self.placements.len(),
+            self.velocities.len(),
+            self.accelerations.len(),
+            self.forces.len(),
+            self.articulated.len(),
+            self.bias.len(),
+            self.coriolis.len(),
+            self.inertia_axis.len(),
+            self.joint_inertia.len() + 1,
+            self.joint_residual.len() + 1,
+        ];
+        if sizes.iter().all(|&len| len == nb) {
+            Ok(())
+        } else {
+            Err(DynamicsError::InvalidParameter {
+                what: "dynamics workspace".to_string(),
+                message: format!(
+                    "built for another robot: robot '{}' has {nb} bodies",
+                    robot.model().name()
+                ),
+            })
         }
     }
 }
@@ -57,8 +85,55 @@ pub(crate) fn root_acceleration(robot: &Robot) -> SpatialVector {
     spatial(&(-robot.gravity()), &nalgebra::Vector3::zeros())
 }
 
+/// True when every value is finite: `x · 0` is zero for finite `x` and NaN otherwise, and four
+/// independent sums let the loop run without waiting on one addition chain.
+#[inline]
+pub(crate) fn all_finite(values: &[f64]) -> bool {
+    let mut lanes = [0.0f64; 4];
+    let chunks = values.chunks_exact(4);
+    let rest = chunks.remainder();
+    for chunk in chunks {
+        for (lane, x) in lanes.iter_mut().zip(chunk) {
+            *lane += x * 0.0;
+        }
+    }
+    let mut total = (lanes[0] + lanes[1]) + (lanes[2] + lanes[3]);
+    for x in rest {
+        total += x * 0.0;
+    }
+    total == 0.0
+}
+
+/// [`Robot::check_joint_values`] with a fast path for the common case of good values.
+#[inline]
+pub(crate) fn check_joint_values(
+    robot: &Robot,
+    what: &'static str,
+    values: &[f64],
+) -> Result<(), DynamicsError> {
+    if values.len() == robot.dof() && all_finite(values) {
+        Ok(())
+    } else {
+        robot.check_joint_values(what, values)
+    }
+}
+
+/// Friction torque `k_c σ(q̇) + b q̇`, skipping the Coulomb shape when there is no Coulomb friction.
+#[inline]
+pub(crate) fn friction(actuator: &Actuator, qd: f64) -> f64 {
+    if actuator.coulomb == 0.0 {
+        actuator.viscous * qd
+    } else {
+        actuator.coulomb * actuator.coulomb_shape(qd) + actuator.viscous * qd
+    }
+}
+
 /// Joint efforts `τ` (N·m or N) for positions `q`, velocities `qd` and accelerations `qdd`, including
 /// gravity and each joint's rotor inertia and friction. Allocates nothing.
+///
+/// One forward pass computes every body's placement, velocity, acceleration and net force
+/// `M d/dt V + V ×* (M V)` (the Newton–Euler force, equal to VDC's `M d/dt V + C(ω) V` with `V_r = V`);
+/// one backward pass turns them into cut forces and efforts `τ = Sᵀ F`.
 pub fn inverse_dynamics(
     robot: &Robot,
     ws: &mut DynamicsWorkspace,
@@ -67,30 +142,40 @@ pub fn inverse_dynamics(
     qdd: &[f64],
     tau: &mut [f64],
 ) -> Result<(), DynamicsError> {
-    robot.check_joint_values("q", q)?;
-    robot.check_joint_values("qd", qd)?;
-    robot.check_joint_values("qdd", qdd)?;
+    check_joint_values(robot, "q", q)?;
+    check_joint_values(robot, "qd", qd)?;
+    check_joint_values(robot, "qdd", qdd)?;
     check_output(robot, "tau", tau)?;
-    let model = robot.model();
-    update_placements(model, q, &mut ws.placements);
-    propagate_required_motion(
-        model,
-        &ws.placements,
-        qd,
-        qd,
-        qdd,
-        &root_acceleration(robot),
-        &mut ws.velocities,
-        &mut ws.accelerations,
-    );
-    for (b, inertia) in robot.inertias().iter().enumerate() {
-        let v = &ws.velocities[b];
-        ws.forces[b] = inertia.net_force(&angular(v), v, &ws.accelerations[b]);
+    ws.check_fits(robot)?;
+    let joints = robot.model().compiled_joints();
+    let inertias = robot.inertias();
+    let root = root_acceleration(robot);
+    ws.placements[0] = Transform::identity();
+    ws.velocities[0] = SpatialVector::zeros();
+    ws.accelerations[0] = root;
+    ws.forces[0] = inertias[0].newton_euler(&SpatialVector::zeros(), &root);
+    for (j, joint) in joints.iter().enumerate() {
+        let b = j + 1;
+        let x = joint.placement_at(q[j]);
+        let carried = x.velocity_to_child(&ws.velocities[joint.parent]);
+        let mut a = x.velocity_to_child(&ws.accelerations[joint.parent]);
+        joint.add_motion(&mut a, qdd[j]);
+        joint.add_motion_cross(&mut a, &carried, qd[j]);
+        let mut v = carried;
+        joint.add_motion(&mut v, qd[j]);
+        ws.forces[b] = inertias[b].newton_euler(&v, &a);
+        ws.placements[b] = x;
+        ws.velocities[b] = v;
+        ws.accelerations[b] = a;
     }
-    back_propagate_forces(model, &ws.placements, &mut ws.forces);
-    joint_efforts(model, &ws.forces, tau);
-    for (j, actuator) in robot.actuators().iter().enumerate() {
-        tau[j] += actuator.rotor_inertia * qdd[j] + actuator.friction(qd[j]);
+    let actuators = robot.actuators();
+    for (j, joint) in joints.iter().enumerate().rev() {
+        let b = j + 1;
+        let f = ws.forces[b];
+        let actuator = &actuators[j];
+        tau[j] = joint.project(&f) + actuator.rotor_inertia * qdd[j] + friction(actuator, qd[j]);
+        let carried = ws.placements[b].force_to_parent(&f);
+        ws.forces[joint.parent] += carried;
     }
     Ok(())
 }

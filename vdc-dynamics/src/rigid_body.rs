@@ -7,7 +7,9 @@
 
 use nalgebra::{Matrix3, Matrix6, SMatrix, SVector, Vector3};
 use vdc_graph::Inertial;
-use vdc_graph::spatial::{SpatialVector, angular, force_cross, linear, skew, spatial};
+use vdc_graph::spatial::{
+    SpatialVector, angular, force_cross, linear, motion_cross, skew, spatial,
+};
 
 /// Number of Zhu's inertial parameters per body.
 pub const ZHU_PARAMETERS: usize = 13;
@@ -87,6 +89,31 @@ impl RigidBodyInertia {
         let p = lin * self.mass - self.first_moment.cross(&ang);
         let l = self.first_moment.cross(&lin) + self.inertia_origin * ang;
         spatial(&p, &l)
+    }
+
+    /// `M_A a + v ×* (M_A v)`: the Newton–Euler net force of the body moving with `v` and accelerating
+    /// with `a` (gravity folded in), equal to [`RigidBodyInertia::net_force`] with `x = v`.
+    #[inline(always)]
+    pub fn newton_euler(&self, v: &SpatialVector, a: &SpatialVector) -> SpatialVector {
+        let (vl, w) = (linear(v), angular(v));
+        let (al, aw) = (linear(a), angular(a));
+        let h = &self.first_moment;
+        let io = &self.inertia_origin;
+        let p = vl * self.mass - h.cross(&w);
+        let l = h.cross(&vl) + io * w;
+        let f = al * self.mass - h.cross(&aw) + w.cross(&p);
+        let n = h.cross(&al) + io * aw + w.cross(&l) + vl.cross(&p);
+        spatial(&f, &n)
+    }
+
+    /// `v ×* (M_A v)`: the velocity-product (bias) force of the body moving with `v`.
+    #[inline(always)]
+    pub fn bias_force(&self, v: &SpatialVector) -> SpatialVector {
+        let (vl, w) = (linear(v), angular(v));
+        let h = &self.first_moment;
+        let p = vl * self.mass - h.cross(&w);
+        let l = h.cross(&vl) + self.inertia_origin * w;
+        spatial(&w.cross(&p), &(w.cross(&l) + vl.cross(&p)))
     }
 
     /// `M_A ẋ + C_A(ω) x`: the net force the body needs, in Zhu's form with the measured angular velocity
@@ -210,6 +237,130 @@ pub fn zhu_regressor(
     }
 }
 
+/// `Y θ` and `s = Yᵀ e` for Zhu's regressor `Y(ω, x, ẋ)` ([`zhu_regressor`]) without forming `Y`: the
+/// control step's model force and adaptation signal in one pass, allocation- and matrix-free.
+///
+/// With `a = ẋ_v + ω × x_v`, `α = ẋ_ω`, and θ read as `m = θ₁`, `h = θ₂…₄`, the symmetric `Q` with diagonal
+/// `θ₅…₇` and off-diagonal `(xy, xz, yz) = θ₈…₁₀`, and `J = diag(θ₁₁…₁₃)`:
+///
+/// ```text
+/// Y θ = [ m a - h × α - ω × (h × x_ω) ;
+///         h × a + (tr(diag Q) I - Q + J) α + (Q ω) × x_ω + ω × (J x_ω) + J (ω × x_ω) ]
+/// ```
+///
+/// `theta` and `s` hold the 13 parameters and signals of one body.
+#[inline]
+pub fn zhu_force_and_signal(
+    omega: &Vector3<f64>,
+    x: &SpatialVector,
+    x_dot: &SpatialVector,
+    theta: &[f64],
+    error: &SpatialVector,
+    s: &mut [f64],
+) -> SpatialVector {
+    let theta: &[f64; ZHU_PARAMETERS] = theta.try_into().expect("13 parameters");
+    let s: &mut [f64; ZHU_PARAMETERS] = s.try_into().expect("13 signals");
+    let w = omega;
+    let (xv, xw) = (linear(x), angular(x));
+    let (av, alpha) = (linear(x_dot), angular(x_dot));
+    let (ev, ew) = (linear(error), angular(error));
+    let a = av + w.cross(&xv);
+    let m = theta[0];
+    let h = Vector3::new(theta[1], theta[2], theta[3]);
+    let (qxx, qyy, qzz) = (theta[4], theta[5], theta[6]);
+    let (qxy, qxz, qyz) = (theta[7], theta[8], theta[9]);
+    let (jx, jy, jz) = (theta[10], theta[11], theta[12]);
+    let w_x_xw = w.cross(&xw);
+
+    // The force.
+    let f = a * m - h.cross(&alpha) - w.cross(&h.cross(&xw));
+    let trace = qxx + qyy + qzz;
+    let inertia_alpha = Vector3::new(
+        (trace - qxx + jx) * alpha.x - qxy * alpha.y - qxz * alpha.z,
+        -qxy * alpha.x + (trace - qyy + jy) * alpha.y - qyz * alpha.z,
+        -qxz * alpha.x - qyz * alpha.y + (trace - qzz + jz) * alpha.z,
+    );
+    let q_w = Vector3::new(
+        qxx * w.x + qxy * w.y + qxz * w.z,
+        qxy * w.x + qyy * w.y + qyz * w.z,
+        qxz * w.x + qyz * w.y + qzz * w.z,
+    );
+    let j_xw = Vector3::new(jx * xw.x, jy * xw.y, jz * xw.z);
+    let j_w_x_xw = Vector3::new(jx * w_x_xw.x, jy * w_x_xw.y, jz * w_x_xw.z);
+    let n = h.cross(&a) + inertia_alpha + q_w.cross(&xw) + w.cross(&j_xw) + j_w_x_xw;
+
+    // The signal, column by column of Yᵀ e.
+    s[0] = a.dot(&ev);
+    let first = ev.cross(&alpha) - xw.cross(&ev.cross(w)) + a.cross(&ew);
+    s[1] = first.x;
+    s[2] = first.y;
+    s[3] = first.z;
+    let u = xw.cross(&ew);
+    let ew_alpha = ew.dot(&alpha);
+    s[4] = ew_alpha - ew.x * alpha.x + w.x * u.x;
+    s[5] = ew_alpha - ew.y * alpha.y + w.y * u.y;
+    s[6] = ew_alpha - ew.z * alpha.z + w.z * u.z;
+    s[7] = -(ew.x * alpha.y + ew.y * alpha.x) + w.y * u.x + w.x * u.y;
+    s[8] = -(ew.x * alpha.z + ew.z * alpha.x) + w.z * u.x + w.x * u.z;
+    s[9] = -(ew.y * alpha.z + ew.z * alpha.y) + w.z * u.y + w.y * u.z;
+    let ew_x_w = ew.cross(w);
+    s[10] = ew.x * (alpha.x + w_x_xw.x) + xw.x * ew_x_w.x;
+    s[11] = ew.y * (alpha.y + w_x_xw.y) + xw.y * ew_x_w.y;
+    s[12] = ew.z * (alpha.z + w_x_xw.z) + xw.z * ew_x_w.z;
+    spatial(&f, &n)
+}
+
+/// `Y θ` and `s = Yᵀ e` for the physical regressor `Y(v, x, ẋ)` ([`physical_regressor`]) without forming
+/// `Y`: `Y θ = M(θ) ẋ + x ×* (M(θ) v)`, and `Yᵀ e = Y_Mᵀ(ẋ) e - Y_Mᵀ(v) (x ×_m e)` with `Y_M(u) θ = M(θ) u`.
+///
+/// `theta` and `s` hold the 10 parameters and signals of one body.
+#[inline]
+pub fn physical_force_and_signal(
+    v: &SpatialVector,
+    x: &SpatialVector,
+    x_dot: &SpatialVector,
+    theta: &[f64],
+    error: &SpatialVector,
+    s: &mut [f64],
+) -> SpatialVector {
+    let theta: &[f64; PHYSICAL_PARAMETERS] = theta.try_into().expect("10 parameters");
+    let s: &mut [f64; PHYSICAL_PARAMETERS] = s.try_into().expect("10 signals");
+    let m = theta[0];
+    let h = Vector3::new(theta[1], theta[2], theta[3]);
+    let (ixx, iyy, izz, ixy, ixz, iyz) =
+        (theta[4], theta[5], theta[6], theta[7], theta[8], theta[9]);
+    let momentum = |u: &SpatialVector| -> SpatialVector {
+        let (lin, ang) = (linear(u), angular(u));
+        let io_ang = Vector3::new(
+            ixx * ang.x + ixy * ang.y + ixz * ang.z,
+            ixy * ang.x + iyy * ang.y + iyz * ang.z,
+            ixz * ang.x + iyz * ang.y + izz * ang.z,
+        );
+        spatial(&(lin * m - h.cross(&ang)), &(h.cross(&lin) + io_ang))
+    };
+    let force = momentum(x_dot) + force_cross(x, &momentum(v));
+    // Y_Mᵀ(u) z, accumulated into s.
+    let accumulate = |u: &SpatialVector, z: &SpatialVector, s: &mut [f64; PHYSICAL_PARAMETERS]| {
+        let (lin, ang) = (linear(u), angular(u));
+        let (zp, zl) = (linear(z), angular(z));
+        s[0] += lin.dot(&zp);
+        let first = zp.cross(&ang) + lin.cross(&zl);
+        s[1] += first.x;
+        s[2] += first.y;
+        s[3] += first.z;
+        s[4] += ang.x * zl.x;
+        s[5] += ang.y * zl.y;
+        s[6] += ang.z * zl.z;
+        s[7] += ang.y * zl.x + ang.x * zl.y;
+        s[8] += ang.z * zl.x + ang.x * zl.z;
+        s[9] += ang.z * zl.y + ang.y * zl.z;
+    };
+    s.fill(0.0);
+    accumulate(x_dot, error, s);
+    accumulate(v, &(-motion_cross(x, error)), s);
+    force
+}
+
 /// The physical regressor: `Y(v, x, ẋ) θ = M ẋ + x ×* (M v)` for the 10 physical parameters.
 pub fn physical_regressor(
     v: &SpatialVector,
@@ -293,6 +444,16 @@ mod tests {
         let omega = angular(&v);
         let direct = b.matrix() * xd + b.coriolis_matrix(&omega) * x;
         assert_relative_eq!(b.net_force(&omega, &x, &xd), direct, epsilon = 1e-13);
+        assert_relative_eq!(
+            b.newton_euler(&v, &xd),
+            b.net_force(&omega, &v, &xd),
+            epsilon = 1e-13
+        );
+        assert_relative_eq!(
+            b.bias_force(&v),
+            force_cross(&v, &b.momentum(&v)),
+            epsilon = 1e-13
+        );
         // With x = v, both "C" forms give the Newton–Euler force.
         assert_relative_eq!(
             b.net_force(&omega, &v, &xd),
@@ -313,11 +474,32 @@ mod tests {
             b.net_force(&omega, &x, &xd),
             epsilon = 1e-13
         );
+        let theta = b.zhu_parameters().map(|p| p * 0.7 + 0.01);
+        let e = Vector6::new(0.2, -0.5, 0.9, -0.3, 0.6, 0.1);
+        let mut s = [0.0; ZHU_PARAMETERS];
+        let f = zhu_force_and_signal(&omega, &x, &xd, theta.as_slice(), &e, &mut s);
+        assert_relative_eq!(f, y * theta, epsilon = 1e-13);
+        let expected = y.transpose() * e;
+        assert_relative_eq!(
+            ZhuParameters::from_column_slice(&s),
+            expected,
+            epsilon = 1e-13
+        );
         let mut y10 = PhysicalRegressor::zeros();
         physical_regressor(&v, &x, &xd, &mut y10);
         assert_relative_eq!(
             y10 * b.physical_parameters(),
             b.net_force_momentum_form(&v, &x, &xd),
+            epsilon = 1e-13
+        );
+        let theta = b.physical_parameters().map(|p| p * 1.3 - 0.02);
+        let mut s = [0.0; PHYSICAL_PARAMETERS];
+        let f = physical_force_and_signal(&v, &x, &xd, theta.as_slice(), &e, &mut s);
+        assert_relative_eq!(f, y10 * theta, epsilon = 1e-13);
+        let expected = y10.transpose() * e;
+        assert_relative_eq!(
+            PhysicalParameters::from_column_slice(&s),
+            expected,
             epsilon = 1e-13
         );
     }

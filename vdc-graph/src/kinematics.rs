@@ -2,16 +2,239 @@
 //! their time derivatives (paper eqs. 1–3 and 14–16 in 6-D; theory note §3.2).
 //!
 //! All functions are loops over the model's depth-first order writing into caller-owned slices indexed by
-//! body, so they allocate nothing and work for any tree.
+//! body, so they allocate nothing and work for any tree. They run on the model's [`CompiledJoint`]s: each
+//! joint's constant placement, the parent body, and its motion matched as an enum — revolute about a
+//! coordinate axis (the common case, where `S` picks one component and the placement needs one `sin`/`cos`
+//! and a rotation of two columns), revolute about any axis (Rodrigues' formula with precomputed products),
+//! or prismatic.
 
-use crate::model::Model;
-use crate::spatial::{SpatialVector, Transform, motion_cross};
+use nalgebra::{Matrix3, Vector3};
+
+use crate::description::JointKind;
+use crate::model::{Joint, Model};
+use crate::spatial::{SpatialVector, Transform};
+
+/// How a joint moves, in its driven body's frame {B}; precomputed once from the model.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum JointMotion {
+    /// Revolute about the coordinate axis `axis` (0 = x, 1 = y, 2 = z) of {T}, times `sign` (±1):
+    /// `S = sign · e_{3+axis}`.
+    RevoluteAligned {
+        /// Index of the coordinate axis.
+        axis: usize,
+        /// +1, or -1 for an axis pointing the negative way.
+        sign: f64,
+    },
+    /// Revolute about a general unit axis `a`: `S = [0; a]`, and the placement rotation is
+    /// `P + sin q · P (a×) + (1 - cos q) · P (a×)²` with `P` the constant rotation.
+    Revolute {
+        /// The unit axis `a`.
+        axis: Vector3<f64>,
+        /// `P (a×)`.
+        sin_term: Matrix3<f64>,
+        /// `P (a×)²`.
+        versine_term: Matrix3<f64>,
+    },
+    /// Prismatic along a unit axis `a`: `S = [a; 0]`, translation `r + q · P a`.
+    Prismatic {
+        /// The unit axis `a`.
+        axis: Vector3<f64>,
+        /// `P a`: the direction of travel in the parent body's frame.
+        direction: Vector3<f64>,
+    },
+}
+
+/// One movable joint in the form the numeric passes use: parent body, constant placement, motion.
+///
+/// Joint `j` drives body `j + 1`, so only the parent is stored.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CompiledJoint {
+    /// The parent body.
+    pub parent: usize,
+    /// `^{B_p}T_{T}`: placement of the joint frame in the parent body's frame (constant).
+    pub placement: Transform,
+    /// How the joint moves.
+    pub motion: JointMotion,
+}
+
+impl CompiledJoint {
+    /// Compiles one joint of a model.
+    pub fn new(joint: &Joint) -> CompiledJoint {
+        let a = joint.axis;
+        let p = joint.placement.rotation;
+        let aligned = (0..3).find(|&k| (0..3).all(|i| i == k || a[i] == 0.0) && a[k].abs() == 1.0);
+        let motion = match (joint.kind, aligned) {
+            (JointKind::Prismatic, _) => JointMotion::Prismatic {
+                axis: a,
+                direction: p * a,
+            },
+            (_, Some(k)) => JointMotion::RevoluteAligned {
+                axis: k,
+                sign: a[k],
+            },
+            (_, None) => {
+                let k = crate::spatial::skew(&a);
+                JointMotion::Revolute {
+                    axis: a,
+                    sin_term: p * k,
+                    versine_term: p * k * k,
+                }
+            }
+        };
+        CompiledJoint {
+            parent: joint.parent_body,
+            placement: joint.placement,
+            motion,
+        }
+    }
+
+    /// `^{B_p}T_{B}(q)`: placement of the driven body's frame in its parent body's frame.
+    #[inline(always)]
+    pub fn placement_at(&self, q: f64) -> Transform {
+        let p = &self.placement;
+        match self.motion {
+            JointMotion::RevoluteAligned { axis, sign } => {
+                let (s, c) = (sign * q).sin_cos();
+                let rotation = match axis {
+                    0 => rotate_columns::<1, 2>(&p.rotation, s, c),
+                    1 => rotate_columns::<2, 0>(&p.rotation, s, c),
+                    _ => rotate_columns::<0, 1>(&p.rotation, s, c),
+                };
+                Transform::new(rotation, p.translation)
+            }
+            JointMotion::Revolute {
+                sin_term,
+                versine_term,
+                ..
+            } => {
+                let (s, c) = q.sin_cos();
+                Transform::new(
+                    p.rotation + sin_term * s + versine_term * (1.0 - c),
+                    p.translation,
+                )
+            }
+            JointMotion::Prismatic { direction, .. } => {
+                Transform::new(p.rotation, p.translation + direction * q)
+            }
+        }
+    }
+
+    /// The motion subspace `S` (in {B}).
+    #[inline]
+    pub fn subspace(&self) -> SpatialVector {
+        let mut s = SpatialVector::zeros();
+        self.add_motion(&mut s, 1.0);
+        s
+    }
+
+    /// `Sᵀ x`: the joint's share of a force (its effort), or of any spatial vector.
+    #[inline(always)]
+    pub fn project(&self, x: &SpatialVector) -> f64 {
+        match self.motion {
+            JointMotion::RevoluteAligned { axis, sign } => match axis {
+                0 => sign * x[3],
+                1 => sign * x[4],
+                _ => sign * x[5],
+            },
+            JointMotion::Revolute { axis, .. } => axis.x * x[3] + axis.y * x[4] + axis.z * x[5],
+            JointMotion::Prismatic { axis, .. } => axis.x * x[0] + axis.y * x[1] + axis.z * x[2],
+        }
+    }
+
+    /// `x += S · rate`.
+    #[inline(always)]
+    pub fn add_motion(&self, x: &mut SpatialVector, rate: f64) {
+        match self.motion {
+            JointMotion::RevoluteAligned { axis, sign } => match axis {
+                0 => x[3] += sign * rate,
+                1 => x[4] += sign * rate,
+                _ => x[5] += sign * rate,
+            },
+            JointMotion::Revolute { axis, .. } => {
+                x[3] += axis.x * rate;
+                x[4] += axis.y * rate;
+                x[5] += axis.z * rate;
+            }
+            JointMotion::Prismatic { axis, .. } => {
+                x[0] += axis.x * rate;
+                x[1] += axis.y * rate;
+                x[2] += axis.z * rate;
+            }
+        }
+    }
+
+    /// `x += v ×_m (S · rate)`: the velocity-product term of an acceleration.
+    #[inline(always)]
+    pub fn add_motion_cross(&self, x: &mut SpatialVector, v: &SpatialVector, rate: f64) {
+        match self.motion {
+            JointMotion::RevoluteAligned { axis, sign } => match axis {
+                0 => add_cross_aligned::<1, 2>(x, v, sign * rate),
+                1 => add_cross_aligned::<2, 0>(x, v, sign * rate),
+                _ => add_cross_aligned::<0, 1>(x, v, sign * rate),
+            },
+            JointMotion::Revolute { axis, .. } => {
+                let eta = axis * rate;
+                let lin = Vector3::new(v[0], v[1], v[2]).cross(&eta);
+                let ang = Vector3::new(v[3], v[4], v[5]).cross(&eta);
+                x[0] += lin.x;
+                x[1] += lin.y;
+                x[2] += lin.z;
+                x[3] += ang.x;
+                x[4] += ang.y;
+                x[5] += ang.z;
+            }
+            JointMotion::Prismatic { axis, .. } => {
+                // [v; ω] ×_m [a r; 0] = [ω × a r; 0].
+                let lin = Vector3::new(v[3], v[4], v[5]).cross(&(axis * rate));
+                x[0] += lin.x;
+                x[1] += lin.y;
+                x[2] += lin.z;
+            }
+        }
+    }
+}
+
+/// `P R_axis(q)` for the coordinate axis whose two other columns are `I` and `K` (cyclic order):
+/// the rotation mixes columns `I` and `K`, `(I, K) -> (c I + s K, c K - s I)`.
+#[inline(always)]
+fn rotate_columns<const I: usize, const K: usize>(
+    p: &Matrix3<f64>,
+    s: f64,
+    c: f64,
+) -> Matrix3<f64> {
+    let mut r = *p;
+    for row in 0..3 {
+        let (ci, ck) = (p[(row, I)], p[(row, K)]);
+        r[(row, I)] = ci * c + ck * s;
+        r[(row, K)] = ck * c - ci * s;
+    }
+    r
+}
+
+/// `x += [v; ω] ×_m [0; e_axis r]` for the coordinate axis whose two other indices are `I` and `K`
+/// (cyclic order): `u × e_axis = u_K e_I - u_I e_K`.
+#[inline(always)]
+fn add_cross_aligned<const I: usize, const K: usize>(
+    x: &mut SpatialVector,
+    v: &SpatialVector,
+    r: f64,
+) {
+    x[I] += v[K] * r;
+    x[K] -= v[I] * r;
+    x[3 + I] += v[3 + K] * r;
+    x[3 + K] -= v[3 + I] * r;
+}
 
 /// `placements[b] = ^{B_p}T_{B_b}(q)` for every non-root body; `placements[0]` is the identity.
 pub fn update_placements(model: &Model, q: &[f64], placements: &mut [Transform]) {
     placements[0] = Transform::identity();
-    for (j, joint) in model.joints().iter().enumerate() {
-        placements[joint.child_body] = joint.placement_at(q[j]);
+    for ((joint, q), placement) in model
+        .compiled_joints()
+        .iter()
+        .zip(q)
+        .zip(&mut placements[1..])
+    {
+        *placement = joint.placement_at(*q);
     }
 }
 
@@ -23,9 +246,9 @@ pub fn update_world_poses(
     world: &mut [Transform],
 ) {
     world[0] = *root;
-    for joint in model.joints() {
-        let b = joint.child_body;
-        world[b] = world[joint.parent_body].compose(&placements[b]);
+    for (j, joint) in model.compiled_joints().iter().enumerate() {
+        let b = j + 1;
+        world[b] = world[joint.parent].compose(&placements[b]);
     }
 }
 
@@ -44,10 +267,11 @@ pub fn propagate_velocities(
     velocities: &mut [SpatialVector],
 ) {
     velocities[0] = SpatialVector::zeros();
-    for (j, joint) in model.joints().iter().enumerate() {
-        let b = joint.child_body;
-        velocities[b] = placements[b].velocity_to_child(&velocities[joint.parent_body])
-            + joint.motion_subspace * qd[j];
+    for (j, joint) in model.compiled_joints().iter().enumerate() {
+        let b = j + 1;
+        let mut v = placements[b].velocity_to_child(&velocities[joint.parent]);
+        joint.add_motion(&mut v, qd[j]);
+        velocities[b] = v;
     }
 }
 
@@ -74,15 +298,17 @@ pub fn propagate_required_motion(
 ) {
     velocities_r[0] = SpatialVector::zeros();
     accelerations_r[0] = *root_acceleration;
-    for (j, joint) in model.joints().iter().enumerate() {
-        let b = joint.child_body;
-        let p = joint.parent_body;
-        let s = &joint.motion_subspace;
-        let carried = placements[b].velocity_to_child(&velocities_r[p]);
-        velocities_r[b] = carried + s * qd_r[j];
-        accelerations_r[b] = placements[b].velocity_to_child(&accelerations_r[p])
-            + s * qdd_r[j]
-            + motion_cross(&carried, &(s * qd[j]));
+    for (j, joint) in model.compiled_joints().iter().enumerate() {
+        let b = j + 1;
+        let x = &placements[b];
+        let carried = x.velocity_to_child(&velocities_r[joint.parent]);
+        let mut a = x.velocity_to_child(&accelerations_r[joint.parent]);
+        joint.add_motion(&mut a, qdd_r[j]);
+        joint.add_motion_cross(&mut a, &carried, qd[j]);
+        accelerations_r[b] = a;
+        let mut v = carried;
+        joint.add_motion(&mut v, qd_r[j]);
+        velocities_r[b] = v;
     }
 }
 
@@ -152,5 +378,54 @@ mod tests {
             let dv = (vp[b] - vm[b]) / (2.0 * h);
             assert_relative_eq!(ar[b], dv, epsilon = 1e-7);
         }
+    }
+
+    /// Every compiled joint form agrees with the joint's own placement, subspace and cross product.
+    #[test]
+    fn compiled_joints_match_the_description() {
+        let urdf = r#"<robot name="axes">
+          <link name="l0"/><link name="l1"/><link name="l2"/><link name="l3"/><link name="l4"/>
+          <link name="l5"/><link name="l6"/><link name="l7"/>
+          <joint name="x" type="revolute"><parent link="l0"/><child link="l1"/><origin xyz="0.1 0 0.3" rpy="0.2 -0.4 0.1"/><axis xyz="1 0 0"/><limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+          <joint name="y" type="continuous"><parent link="l1"/><child link="l2"/><origin xyz="0 0.2 0" rpy="0.5 0 0.3"/><axis xyz="0 1 0"/></joint>
+          <joint name="z" type="continuous"><parent link="l2"/><child link="l3"/><origin xyz="0.3 0 0.1" rpy="0 0.7 0"/><axis xyz="0 0 1"/></joint>
+          <joint name="mz" type="continuous"><parent link="l3"/><child link="l4"/><origin xyz="0 0 0.1" rpy="-0.3 0.2 0.9"/><axis xyz="0 0 -1"/></joint>
+          <joint name="my" type="continuous"><parent link="l4"/><child link="l5"/><origin xyz="0 0 0.1"/><axis xyz="0 -1 0"/></joint>
+          <joint name="g" type="continuous"><parent link="l5"/><child link="l6"/><origin xyz="0.1 0.1 0.1" rpy="1 2 3"/><axis xyz="0 0.6 0.8"/></joint>
+          <joint name="p" type="prismatic"><parent link="l6"/><child link="l7"/><origin xyz="0 0.1 0" rpy="0.3 0.2 0.1"/><axis xyz="0.48 0.6 0.64"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+        </robot>"#;
+        let m = Model::from_urdf_str(urdf, "<string>").unwrap();
+        let v = SpatialVector::new(0.3, -0.7, 0.2, 1.1, -0.4, 0.9);
+        for (joint, compiled) in m.joints().iter().zip(m.compiled_joints()) {
+            for q in [-2.5, -0.3, 0.0, 0.8, 3.1] {
+                let ours = compiled.placement_at(q);
+                let theirs = joint.placement_at(q);
+                assert_relative_eq!(ours.rotation, theirs.rotation, epsilon = 1e-14);
+                assert_relative_eq!(ours.translation, theirs.translation, epsilon = 1e-14);
+            }
+            assert_relative_eq!(compiled.subspace(), joint.motion_subspace, epsilon = 0.0);
+            assert_relative_eq!(
+                compiled.project(&v),
+                joint.motion_subspace.dot(&v),
+                epsilon = 1e-15
+            );
+            let mut x = v;
+            compiled.add_motion_cross(&mut x, &v.map(|e| e * 0.5 - 0.1), 1.7);
+            let expected = v + crate::spatial::motion_cross(
+                &v.map(|e| e * 0.5 - 0.1),
+                &(joint.motion_subspace * 1.7),
+            );
+            assert_relative_eq!(x, expected, epsilon = 1e-14);
+        }
+        let kinds: Vec<_> = m
+            .compiled_joints()
+            .iter()
+            .map(|c| match c.motion {
+                JointMotion::RevoluteAligned { axis, sign } => format!("{axis}{sign}"),
+                JointMotion::Revolute { .. } => "r".to_string(),
+                JointMotion::Prismatic { .. } => "p".to_string(),
+            })
+            .collect();
+        assert_eq!(kinds, ["01", "11", "21", "2-1", "1-1", "r", "p"]);
     }
 }

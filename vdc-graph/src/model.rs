@@ -13,6 +13,7 @@ use nalgebra::Vector3;
 
 use crate::description::{Inertial, JointKind, JointLimits, RobotDescription};
 use crate::error::{GraphError, Warning};
+use crate::kinematics::CompiledJoint;
 use crate::spatial::{SpatialVector, Transform};
 use crate::urdf;
 
@@ -110,6 +111,7 @@ pub struct Model {
     joint_lookup: HashMap<String, usize>,
     link_lookup: HashMap<String, usize>,
     warnings: Vec<Warning>,
+    compiled: Vec<CompiledJoint>,
 }
 
 impl Model {
@@ -152,6 +154,11 @@ impl Model {
     /// Movable joints; joint `j` drives body `j + 1`.
     pub fn joints(&self) -> &[Joint] {
         &self.joints
+    }
+
+    /// The movable joints compiled for the numeric passes, in joint order.
+    pub fn compiled_joints(&self) -> &[CompiledJoint] {
+        &self.compiled
     }
 
     /// Every link of the description, with its body and placement.
@@ -319,11 +326,13 @@ fn compile(description: RobotDescription, warnings: Vec<Warning>) -> Model {
         .enumerate()
         .map(|(i, f)| (f.name.clone(), i))
         .collect();
+    let compiled = model_joints.iter().map(CompiledJoint::new).collect();
     Model {
         name,
         source,
         bodies,
         joints: model_joints,
+        compiled,
         frames,
         joint_lookup,
         link_lookup,

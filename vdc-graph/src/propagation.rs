@@ -18,16 +18,20 @@ pub fn back_propagate_forces(
     placements: &[Transform],
     forces: &mut [SpatialVector],
 ) {
-    for joint in model.joints().iter().rev() {
-        let b = joint.child_body;
+    for (j, joint) in model.compiled_joints().iter().enumerate().rev() {
+        let b = j + 1;
         let carried = placements[b].force_to_parent(&forces[b]);
-        forces[joint.parent_body] += carried;
+        forces[joint.parent] += carried;
     }
 }
 
 /// `τ_j = S_jᵀ ^{B_j}F` for every joint: torque (N·m) for revolute joints, force (N) for prismatic.
 pub fn joint_efforts(model: &Model, cut_forces: &[SpatialVector], efforts: &mut [f64]) {
-    for (j, joint) in model.joints().iter().enumerate() {
-        efforts[j] = joint.motion_subspace.dot(&cut_forces[joint.child_body]);
+    for ((effort, joint), force) in efforts
+        .iter_mut()
+        .zip(model.compiled_joints())
+        .zip(&cut_forces[1..])
+    {
+        *effort = joint.project(force);
     }
 }

@@ -20,19 +20,19 @@ use nalgebra::{Matrix3, Matrix6, Rotation3, Unit, Vector3, Vector6};
 pub type SpatialVector = Vector6<f64>;
 
 /// The linear (first) half of a spatial vector.
-#[inline]
+#[inline(always)]
 pub fn linear(x: &SpatialVector) -> Vector3<f64> {
     Vector3::new(x[0], x[1], x[2])
 }
 
 /// The angular (second) half of a spatial vector.
-#[inline]
+#[inline(always)]
 pub fn angular(x: &SpatialVector) -> Vector3<f64> {
     Vector3::new(x[3], x[4], x[5])
 }
 
 /// Joins a linear and an angular half into a spatial vector.
-#[inline]
+#[inline(always)]
 pub fn spatial(lin: &Vector3<f64>, ang: &Vector3<f64>) -> SpatialVector {
     Vector6::new(lin.x, lin.y, lin.z, ang.x, ang.y, ang.z)
 }
@@ -109,7 +109,7 @@ impl Transform {
     }
 
     /// `^A T_C = ^A T_B · ^B T_C`, with `self = ^A T_B`.
-    #[inline]
+    #[inline(always)]
     pub fn compose(&self, other: &Transform) -> Transform {
         Transform {
             rotation: self.rotation * other.rotation,
@@ -144,7 +144,7 @@ impl Transform {
     }
 
     /// `^A F = ^A U_B ^B F`: a force at B expressed as the equivalent force at A.
-    #[inline]
+    #[inline(always)]
     pub fn force_to_parent(&self, f_b: &SpatialVector) -> SpatialVector {
         let f = self.rotation * linear(f_b);
         let m = self.rotation * angular(f_b) + self.translation.cross(&f);
@@ -152,25 +152,23 @@ impl Transform {
     }
 
     /// `^B F = (^A U_B)^{-1} ^A F`: a force at A expressed at B.
-    #[inline]
+    #[inline(always)]
     pub fn force_to_child(&self, f_a: &SpatialVector) -> SpatialVector {
-        let rt = self.rotation.transpose();
         let f = linear(f_a);
         let m = angular(f_a) - self.translation.cross(&f);
-        spatial(&(rt * f), &(rt * m))
+        spatial(&self.rotation.tr_mul(&f), &self.rotation.tr_mul(&m))
     }
 
     /// `^B V = ^A U_B^T ^A V`: the velocity of frame B on the same rigid body as A.
-    #[inline]
+    #[inline(always)]
     pub fn velocity_to_child(&self, v_a: &SpatialVector) -> SpatialVector {
-        let rt = self.rotation.transpose();
         let w = angular(v_a);
         let v = linear(v_a) + w.cross(&self.translation);
-        spatial(&(rt * v), &(rt * w))
+        spatial(&self.rotation.tr_mul(&v), &self.rotation.tr_mul(&w))
     }
 
     /// `^A V = (^A U_B^T)^{-1} ^B V`: the velocity of frame A from that of B on the same body.
-    #[inline]
+    #[inline(always)]
     pub fn velocity_to_parent(&self, v_b: &SpatialVector) -> SpatialVector {
         let w = self.rotation * angular(v_b);
         let v = self.rotation * linear(v_b) - w.cross(&self.translation);
