@@ -21,7 +21,8 @@ pub struct StabilityReport {
     /// Largest `ν_total` seen.
     pub nu_max: f64,
     /// Largest increase of `ν_total` over one control period, relative to `nu_initial` (negative when
-    /// `ν_total` decreased at every step).
+    /// `ν_total` decreased at every step). When `nu_initial` is 0 — a non-adaptive run that starts on its
+    /// trajectory — the increase is taken relative to `nu_max` instead, the only scale the run has.
     pub max_step_increase: f64,
     /// The same increase in absolute terms (J).
     pub max_step_increase_absolute: f64,
@@ -150,11 +151,16 @@ impl StabilityMonitor {
         } else {
             0.0
         };
+        let scale = if nu_initial > 0.0 {
+            nu_initial
+        } else {
+            self.nu_max.max(f64::MIN_POSITIVE)
+        };
         StabilityReport {
             nu_initial,
             nu_final: self.nu_previous,
             nu_max: self.nu_max,
-            max_step_increase: increase / nu_initial.max(f64::MIN_POSITIVE),
+            max_step_increase: increase / scale,
             max_step_increase_absolute: increase,
             max_cut_mismatch: self.max_mismatch,
             max_abs_power_flow: self.max_flow,
