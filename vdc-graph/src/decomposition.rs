@@ -191,7 +191,14 @@ impl Decomposition {
         &self.arms
     }
 
-    /// Cuts in model order: `T_j`, `B_j` for each joint j.
+    /// The subsystems in model order: the root object, then for each joint j the joint and the object it
+    /// drives.
+    pub fn subsystems(&self) -> impl Iterator<Item = &Subsystem> {
+        self.graph.node_weights()
+    }
+
+    /// Cuts in model order: `T_j`, `B_j` for each joint j, each as (driving subsystem, cut, driven
+    /// subsystem).
     pub fn cuts(&self) -> impl Iterator<Item = (&Subsystem, &Cut, &Subsystem)> {
         self.graph.edge_indices().filter_map(|e| {
             let (a, b) = self.graph.edge_endpoints(e)?;
@@ -201,7 +208,7 @@ impl Decomposition {
 
     /// Every U-matrix of the decomposition at configuration `q` (model order): for each body, from its
     /// frame to every other frame on it (the `T` cuts of its child joints and the links welded to it),
-    /// then across each joint from `T_j` to `B_j`.
+    /// then across each joint from `T_j` to `B_j`. Joints beyond the length of `q` are taken at 0.
     pub fn u_matrices(&self, model: &Model, q: &[f64]) -> Vec<NamedTransform> {
         let mut out = Vec::new();
         for (b, body) in model.bodies().iter().enumerate() {
@@ -230,7 +237,7 @@ impl Decomposition {
                 from: format!("T_{}", joint.name),
                 to: format!("B_{}", joint.name),
                 across_joint: true,
-                transform: joint.motion(q[j]),
+                transform: joint.motion(q.get(j).copied().unwrap_or(0.0)),
             });
         }
         out
@@ -310,7 +317,8 @@ impl Decomposition {
         s
     }
 
-    /// The JSON export: `robot`, `joints` (internal order), `objects`, `cuts`, `arms` and `u_matrices` at `q`.
+    /// The JSON export: `robot`, `joints` (internal order), `objects`, `cuts`, `arms` and `u_matrices` at `q`
+    /// (joints beyond its length at 0).
     pub fn to_json(&self, model: &Model, q: &[f64]) -> Value {
         let joints: Vec<Value> = model
             .joints()
@@ -324,7 +332,7 @@ impl Decomposition {
                     "axis": [joint.axis.x, joint.axis.y, joint.axis.z],
                     "parent_body": model.bodies()[joint.parent_body].name,
                     "child_body": model.bodies()[joint.child_body].name,
-                    "q": q[j],
+                    "q": q.get(j).copied().unwrap_or(0.0),
                 })
             })
             .collect();

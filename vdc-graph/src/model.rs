@@ -198,9 +198,52 @@ impl Model {
         self.joints.iter().map(|j| j.name.as_str())
     }
 
-    /// The joint driving body `body` (`None` for the root).
+    /// The name → index map of the movable joints. The index is the joint's place in every per-joint
+    /// slice (`q`, `q̇`, `τ`, gains, trajectories): model order, as [`Model::joint_names`] lists them.
+    ///
+    /// ```
+    /// # let urdf = r#"<robot name="r"><link name="a"/><link name="b"/><link name="c"/>
+    /// #   <joint name="j1" type="continuous"><parent link="a"/><child link="b"/></joint>
+    /// #   <joint name="j2" type="continuous"><parent link="b"/><child link="c"/></joint></robot>"#;
+    /// let model = vdc_graph::Model::from_urdf_str(urdf, "<string>")?;
+    /// let index = model.joint_indices();
+    /// assert_eq!(index["j2"], 1);
+    /// for (name, &j) in index {
+    ///     assert_eq!(model.joints()[j].name, *name);
+    /// }
+    /// # Ok::<(), vdc_graph::GraphError>(())
+    /// ```
+    pub fn joint_indices(&self) -> &HashMap<String, usize> {
+        &self.joint_lookup
+    }
+
+    /// One value per joint in model order, from values given by joint name; joints not named are 0. A
+    /// name that is not a movable joint is an error naming it.
+    ///
+    /// ```
+    /// # let urdf = r#"<robot name="r"><link name="a"/><link name="b"/><link name="c"/>
+    /// #   <joint name="j1" type="continuous"><parent link="a"/><child link="b"/></joint>
+    /// #   <joint name="j2" type="continuous"><parent link="b"/><child link="c"/></joint></robot>"#;
+    /// let model = vdc_graph::Model::from_urdf_str(urdf, "<string>")?;
+    /// assert_eq!(model.joint_vector([("j2", 0.5)])?, vec![0.0, 0.5]);
+    /// assert!(model.joint_vector([("j3", 0.5)]).is_err());
+    /// # Ok::<(), vdc_graph::GraphError>(())
+    /// ```
+    pub fn joint_vector<I, S>(&self, named: I) -> Result<Vec<f64>, GraphError>
+    where
+        I: IntoIterator<Item = (S, f64)>,
+        S: AsRef<str>,
+    {
+        let mut values = vec![0.0; self.dof()];
+        for (name, value) in named {
+            values[self.joint_index(name.as_ref())?] = value;
+        }
+        Ok(values)
+    }
+
+    /// The joint driving body `body` (`None` for the root, or for an index beyond the bodies).
     pub fn joint_of_body(&self, body: usize) -> Option<&Joint> {
-        body.checked_sub(1).map(|j| &self.joints[j])
+        body.checked_sub(1).and_then(|j| self.joints.get(j))
     }
 
     /// Checks that a slice has one value per joint coordinate.

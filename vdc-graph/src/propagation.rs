@@ -4,14 +4,20 @@
 //! `^{B_i}F = ^{B_i}F* + Σ_k ^{B_i}U_{B_k} ^{B_k}F` over the children k of body i: a branching body
 //! simply sums several terms. The joint subsystem is massless, so the force at its driven cut {T_k} is the
 //! force at {B_k} carried across the joint; the sum above goes straight from {B_k} to {B_i}.
+//!
+//! Known external wrenches (a payload at the end effector, a measured contact force) enter before the
+//! pass: map each into its body's frame with [`link_wrench_to_body`] or [`world_wrench_to_body`] and take
+//! it off the net forces with [`subtract_external_wrenches`] (see [`crate::external`] for an example).
 
 use crate::model::Model;
 use crate::spatial::{SpatialVector, Transform};
 
+pub use crate::external::{link_wrench_to_body, subtract_external_wrenches, world_wrench_to_body};
+
 /// Turns net forces into cut forces in place.
 ///
-/// On entry `forces[b]` is body b's net force `^{B}F*` (plus any external wrench the body receives, in
-/// {B}); on return it is the force at the body's driven cut `^{B}F`, i.e. what its joint exerts on it.
+/// On entry `forces[b]` is body b's net force `^{B}F*` (minus any external wrench the environment applies
+/// to the body, in {B}: [`subtract_external_wrenches`]); on return it is the force at the body's driven cut `^{B}F`, i.e. what its joint exerts on it.
 /// `forces[0]` ends as the wrench the root receives from the world through the base.
 pub fn back_propagate_forces(
     model: &Model,
