@@ -110,6 +110,7 @@ struct AdaptationSection {
     rho: Option<f64>,
     rho_body: Option<f64>,
     rho_joint: Option<f64>,
+    rho_body_weights: Option<Vec<f64>>,
 }
 
 #[derive(Debug, Clone, Default, Deserialize)]
@@ -177,6 +178,28 @@ pub struct Scenario {
     pub initial_qd: Vec<f64>,
     /// Timing of the run.
     pub simulation: SimulationSettings,
+    /// Per-parameter weights of every body's adaptation gain (`ρ_γ = weight_γ · rho_body`), one per body
+    /// parameter, if the scenario gives them.
+    pub rho_body_weights: Option<Vec<f64>>,
+}
+
+impl Scenario {
+    /// Applies [`Scenario::rho_body_weights`] to a controller built from this scenario.
+    pub fn apply_rho_weights(
+        &self,
+        controller: &mut vdc_dynamics::VdcController,
+    ) -> Result<(), vdc_dynamics::DynamicsError> {
+        let Some(weights) = &self.rho_body_weights else {
+            return Ok(());
+        };
+        let p = controller.parameters_per_body();
+        for (j, gains) in self.controller.gains.iter().enumerate() {
+            for (k, w) in weights.iter().enumerate() {
+                controller.set_adaptation_gain(j * p + k, w * gains.rho_body)?;
+            }
+        }
+        Ok(())
+    }
 }
 
 impl Scenario {
@@ -359,6 +382,25 @@ fn build(raw: ScenarioFile, path: &Path, base: &Path) -> Result<Scenario, Scenar
     bounds
         .validate()
         .map_err(|e| check.error("adaptation", e.to_string()))?;
+    let rho_body_weights = match &a.rho_body_weights {
+        None => None,
+        Some(w) => {
+            let expected = parameterization.len();
+            if w.len() != expected {
+                return Err(check.error(
+                    "adaptation.rho_body_weights",
+                    format!(
+                        "needs one weight per body parameter ({expected}), got {}",
+                        w.len()
+                    ),
+                ));
+            }
+            for v in w {
+                check.non_negative("adaptation.rho_body_weights", *v)?;
+            }
+            Some(w.clone())
+        }
+    };
     let act = &raw.actuators;
     let default_actuator = Actuator {
         rotor_inertia: check
@@ -484,5 +526,6 @@ fn build(raw: ScenarioFile, path: &Path, base: &Path) -> Result<Scenario, Scenar
             plant_substeps,
             certify: true,
         },
+        rho_body_weights,
     })
 }

@@ -116,7 +116,9 @@ fn broken(dir: &Path, name: &str, edit: impl Fn(&str) -> String) -> PathBuf {
     let original =
         std::fs::read_to_string(root().join("robots/dual_arm_3link/scenario.toml")).unwrap();
     let robot = root().join("robots/dual_arm_3link/robot.urdf");
-    let text = edit(&original).replace(
+    let edited = edit(&original);
+    assert_ne!(edited, original, "{name}: the edit must change the scenario");
+    let text = edited.replace(
         "robot = \"robot.urdf\"",
         &format!("robot = {:?}", robot.display().to_string()),
     );
@@ -169,12 +171,12 @@ fn bad_scenarios_name_the_key() {
         ),
         (
             "short_gain_list",
-            Box::new(|s| s.replace("k_body = 200.0", "k_body = [1.0, 2.0]")),
+            Box::new(|s| s.replace("k_body = 50.0", "k_body = [1.0, 2.0]")),
             "controller.k_body",
         ),
         (
             "negative_gain",
-            Box::new(|s| s.replace("k_joint = 50.0", "k_joint = -5.0")),
+            Box::new(|s| s.replace("k_joint = 20.0", "k_joint = -5.0")),
             "controller.k_joint",
         ),
         (
@@ -201,6 +203,16 @@ fn bad_scenarios_name_the_key() {
             "missing_robot",
             Box::new(|s| s.replace("robot = \"robot.urdf\"", "robot = \"nowhere.urdf\"")),
             "nowhere.urdf",
+        ),
+        (
+            "short_rho_weights",
+            Box::new(|s| {
+                s.replace(
+                    "rho_joint = 500.0",
+                    "rho_joint = 500.0\nrho_body_weights = [1.0, 2.0]",
+                )
+            }),
+            "adaptation.rho_body_weights",
         ),
         (
             "unknown_parameterization",

@@ -50,6 +50,7 @@ pub fn run(args: &SimulateArgs) -> Result<(), CliError> {
         scenario.controller.clone(),
         std::mem::take(&mut scenario.trajectories),
     )?;
+    scenario.apply_rho_weights(&mut controller)?;
     let mut plant = Plant::new(
         scenario.plant.clone(),
         &scenario.initial_q,

@@ -260,6 +260,28 @@ impl VdcController {
         &self.parameters
     }
 
+    /// Sets the adaptation gain ρ of one parameter (index as in [`VdcController::parameters`]), e.g. to adapt
+    /// a body's mass faster than its products of inertia. ρ must be finite and non-negative (0 freezes it).
+    pub fn set_adaptation_gain(&mut self, index: usize, rho: f64) -> Result<(), DynamicsError> {
+        if !(rho.is_finite() && rho >= 0.0) {
+            return Err(DynamicsError::InvalidParameter {
+                what: format!("adaptation gain of parameter {index}"),
+                message: format!("{rho} must be finite and non-negative"),
+            });
+        }
+        let len = self.parameters.len();
+        let slot =
+            self.parameters
+                .rho
+                .get_mut(index)
+                .ok_or_else(|| DynamicsError::InvalidParameter {
+                    what: format!("adaptation gain of parameter {index}"),
+                    message: format!("the controller has {len} parameters"),
+                })?;
+        *slot = rho;
+        Ok(())
+    }
+
     /// The nominal value of every parameter (the controller model's own), in the order of
     /// [`VdcController::parameters`].
     pub fn nominal_parameters(&self) -> &[f64] {

@@ -143,3 +143,29 @@ fn non_adaptive_vdc_stays_bounded_but_tracks_worse() {
     assert!(worst(&fixed) < 0.1);
     assert!(worst(&adaptive) < worst(&fixed));
 }
+
+#[test]
+fn a_non_finite_measurement_is_an_error_not_a_nan_torque() {
+    let truth = paper_robot();
+    let settings = ControllerSettings::uniform(truth.dof(), JointGains::default());
+    let trajectories = trajectories(truth.model());
+    let mut controller = VdcController::new(truth, settings, trajectories).unwrap();
+    let mut tau = [0.0; 6];
+    let mut q = [0.1; 6];
+    let qd = [0.0; 6];
+    controller.step(0.0, &q, &qd, &mut tau).unwrap();
+    assert!(tau.iter().all(|t| t.is_finite()));
+    q[4] = f64::NAN;
+    let e = controller.step(0.001, &q, &qd, &mut tau).unwrap_err();
+    assert!(e.to_string().contains("right_joint2"), "{e}");
+    assert!(
+        controller
+            .step(f64::INFINITY, &[0.1; 6], &qd, &mut tau)
+            .is_err()
+    );
+    assert!(controller.step(0.002, &[0.1; 5], &qd, &mut tau).is_err());
+    assert!(controller.set_adaptation_gain(0, -1.0).is_err());
+    assert!(controller.set_adaptation_gain(10_000, 1.0).is_err());
+    controller.set_adaptation_gain(0, 3.0).unwrap();
+    assert_eq!(controller.parameters().rho[0], 3.0);
+}
