@@ -31,5 +31,5 @@ pub use named::{body_gain_from_bandwidth, trajectories_by_name};
 pub use plant::Plant;
 pub use power::{StabilityMonitor, StabilityReport};
 pub use robot::Robot;
-pub use simulation::{SimulationSettings, SimulationSummary, StepRecord, simulate};
+pub use simulation::{SimulationSettings, SimulationSummary, Simulator, StepRecord, simulate};
 pub use trajectory::{DesiredState, JointTrajectory};

@@ -116,6 +116,187 @@ pub struct StepRecord<'a> {
     pub nu_total: Option<f64>,
 }
 
+/// A closed-loop run advanced one control period at a time: the same loop as [`simulate`], for callers
+/// that interleave the simulation with their own work (a real-time loop, a test, a benchmark).
+///
+/// Every buffer is allocated by [`Simulator::new`]; [`Simulator::step_period`] allocates nothing.
+///
+/// ```
+/// use vdc_dynamics::trajectory::ConstantTrajectory;
+/// use vdc_dynamics::{
+///     ControllerSettings, JointGains, JointTrajectory, Plant, Robot, SimulationSettings, Simulator,
+///     VdcController,
+/// };
+///
+/// let urdf = r#"<robot name="pendulum">
+///   <link name="base"/>
+///   <link name="rod"><inertial><origin xyz="0.5 0 0"/><mass value="1"/>
+///     <inertia ixx="0.001" ixy="0" ixz="0" iyy="0.08" iyz="0" izz="0.08"/></inertial></link>
+///   <joint name="hinge" type="continuous"><parent link="base"/><child link="rod"/><axis xyz="0 1 0"/></joint>
+/// </robot>"#;
+/// let robot = Robot::new(vdc_graph::Model::from_urdf_str(urdf, "<string>")?);
+/// let trajectories: Vec<Box<dyn JointTrajectory>> = vec![Box::new(ConstantTrajectory(0.3))];
+/// let settings = ControllerSettings::uniform(1, JointGains::default());
+/// let mut controller = VdcController::new(robot.clone(), settings, trajectories)?;
+/// let mut plant = Plant::new(robot, &[0.0], &[0.0])?;
+/// let timing = SimulationSettings { duration: 1.0, ..SimulationSettings::default() };
+/// let mut simulator = Simulator::new(&mut plant, &mut controller, &timing)?;
+/// while simulator.step_period(&mut |_| {})? {}
+/// let summary = simulator.finish();
+/// assert_eq!(summary.steps, 1001);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+#[derive(Debug)]
+pub struct Simulator<'a> {
+    plant: &'a mut Plant,
+    controller: &'a mut VdcController,
+    settings: SimulationSettings,
+    periods: usize,
+    dt: f64,
+    tail_start: f64,
+    step: usize,
+    tau: Vec<f64>,
+    qdd: Vec<f64>,
+    q: Vec<f64>,
+    qd: Vec<f64>,
+    stats: Vec<JointStatistics>,
+    squared: Vec<f64>,
+    monitor: Option<StabilityMonitor>,
+}
+
+impl<'a> Simulator<'a> {
+    /// Prepares a run from the plant's current state; checks the settings and that the controller and
+    /// the plant have the same joints.
+    pub fn new(
+        plant: &'a mut Plant,
+        controller: &'a mut VdcController,
+        settings: &SimulationSettings,
+    ) -> Result<Simulator<'a>, DynamicsError> {
+        settings.validate()?;
+        let n = plant.robot().dof();
+        if controller.robot().dof() != n {
+            return Err(DynamicsError::WrongLength {
+                what: "controller joints",
+                expected: n,
+                found: controller.robot().dof(),
+            });
+        }
+        let monitor = settings
+            .certify
+            .then(|| StabilityMonitor::new(controller, plant.robot()));
+        Ok(Simulator {
+            plant,
+            controller,
+            settings: *settings,
+            periods: settings.periods(),
+            dt: 1.0 / settings.control_rate,
+            tail_start: 0.5 * settings.duration,
+            step: 0,
+            tau: vec![0.0; n],
+            qdd: vec![0.0; n],
+            q: vec![0.0; n],
+            qd: vec![0.0; n],
+            stats: vec![JointStatistics::default(); n],
+            squared: vec![0.0; n],
+            monitor,
+        })
+    }
+
+    /// Control steps taken so far.
+    pub fn steps_taken(&self) -> usize {
+        self.step
+    }
+
+    /// True once the control step at `t = duration` has been taken.
+    pub fn is_finished(&self) -> bool {
+        self.step > self.periods
+    }
+
+    /// The plant being simulated.
+    pub fn plant(&self) -> &Plant {
+        self.plant
+    }
+
+    /// The controller being simulated.
+    pub fn controller(&self) -> &VdcController {
+        self.controller
+    }
+
+    /// One control period: the control step on the measured state, the certificate if requested, the
+    /// statistics, the observer, and the plant's integration over the period (except after the last
+    /// step). Returns `false`, doing nothing, once the run is finished.
+    pub fn step_period(
+        &mut self,
+        observer: &mut dyn FnMut(&StepRecord<'_>),
+    ) -> Result<bool, DynamicsError> {
+        if self.is_finished() {
+            return Ok(false);
+        }
+        let step = self.step;
+        let n = self.q.len();
+        let t = step as f64 * self.dt;
+        self.q.copy_from_slice(self.plant.q());
+        self.qd.copy_from_slice(self.plant.qd());
+        self.controller.step(t, &self.q, &self.qd, &mut self.tau)?;
+        let nu_total = match self.monitor.as_mut() {
+            Some(monitor) => {
+                self.plant.accelerations(&self.tau, &mut self.qdd)?;
+                let (truth, forces, velocities) = self.plant.cut_forces(&self.qdd)?;
+                Some(monitor.observe(
+                    self.controller,
+                    truth,
+                    &self.q,
+                    &self.qd,
+                    forces,
+                    velocities,
+                ))
+            }
+            None => None,
+        };
+        let desired = &self.controller.snapshot().desired;
+        for j in 0..n {
+            let error = (desired[j].position - self.q[j]).abs();
+            let s = &mut self.stats[j];
+            self.squared[j] += error * error;
+            s.max_abs_error = s.max_abs_error.max(error);
+            if t >= self.tail_start {
+                s.max_abs_error_tail = s.max_abs_error_tail.max(error);
+            }
+            s.max_abs_torque = s.max_abs_torque.max(self.tau[j].abs());
+        }
+        observer(&StepRecord {
+            step,
+            time: t,
+            q: &self.q,
+            qd: &self.qd,
+            desired,
+            tau: &self.tau,
+            controller: self.controller,
+            nu_total,
+        });
+        if step < self.periods {
+            self.plant
+                .advance(&self.tau, self.dt, self.settings.plant_substeps)?;
+        }
+        self.step += 1;
+        Ok(true)
+    }
+
+    /// The summary of the steps taken so far.
+    pub fn finish(self) -> SimulationSummary {
+        let samples = self.step.max(1) as f64;
+        let mut joints = self.stats;
+        for (s, sq) in joints.iter_mut().zip(&self.squared) {
+            s.rms_error = (sq / samples).sqrt();
+        }
+        SimulationSummary {
+            steps: self.step,
+            joints,
+            stability: self.monitor.map(|m| m.report()),
+        }
+    }
+}
+
 /// Runs the closed loop from the plant's current state. `observer` sees every control step (logging,
 /// progress); it must not be slow if the run should be.
 pub fn simulate(
@@ -124,72 +305,7 @@ pub fn simulate(
     settings: &SimulationSettings,
     observer: &mut dyn FnMut(&StepRecord<'_>),
 ) -> Result<SimulationSummary, DynamicsError> {
-    settings.validate()?;
-    let n = plant.robot().dof();
-    if controller.robot().dof() != n {
-        return Err(DynamicsError::WrongLength {
-            what: "controller joints",
-            expected: n,
-            found: controller.robot().dof(),
-        });
-    }
-    let periods = settings.periods();
-    let dt = 1.0 / settings.control_rate;
-    let tail_start = 0.5 * settings.duration;
-    let mut tau = vec![0.0; n];
-    let mut qdd = vec![0.0; n];
-    let mut q = vec![0.0; n];
-    let mut qd = vec![0.0; n];
-    let mut stats = vec![JointStatistics::default(); n];
-    let mut squared = vec![0.0; n];
-    let mut monitor = settings
-        .certify
-        .then(|| StabilityMonitor::new(controller, plant.robot()));
-    for step in 0..=periods {
-        let t = step as f64 * dt;
-        q.copy_from_slice(plant.q());
-        qd.copy_from_slice(plant.qd());
-        controller.step(t, &q, &qd, &mut tau)?;
-        let nu_total = match monitor.as_mut() {
-            Some(monitor) => {
-                plant.accelerations(&tau, &mut qdd)?;
-                let (truth, forces, velocities) = plant.cut_forces(&qdd)?;
-                Some(monitor.observe(controller, truth, &q, &qd, forces, velocities))
-            }
-            None => None,
-        };
-        let desired = &controller.snapshot().desired;
-        for j in 0..n {
-            let error = (desired[j].position - q[j]).abs();
-            let s = &mut stats[j];
-            squared[j] += error * error;
-            s.max_abs_error = s.max_abs_error.max(error);
-            if t >= tail_start {
-                s.max_abs_error_tail = s.max_abs_error_tail.max(error);
-            }
-            s.max_abs_torque = s.max_abs_torque.max(tau[j].abs());
-        }
-        observer(&StepRecord {
-            step,
-            time: t,
-            q: &q,
-            qd: &qd,
-            desired,
-            tau: &tau,
-            controller,
-            nu_total,
-        });
-        if step < periods {
-            plant.advance(&tau, dt, settings.plant_substeps)?;
-        }
-    }
-    let samples = (periods + 1) as f64;
-    for (s, sq) in stats.iter_mut().zip(&squared) {
-        s.rms_error = (sq / samples).sqrt();
-    }
-    Ok(SimulationSummary {
-        steps: periods + 1,
-        joints: stats,
-        stability: monitor.map(|m| m.report()),
-    })
+    let mut simulator = Simulator::new(plant, controller, settings)?;
+    while simulator.step_period(observer)? {}
+    Ok(simulator.finish())
 }
