@@ -89,6 +89,17 @@ pub const MAX_NESTING: usize = 64;
 /// Elements of a joint that must name a link.
 const JOINT_LINKS: [&str; 2] = ["parent", "child"];
 
+/// Attributes an element must carry (the URDF specification's required ones, which the XML layer would
+/// otherwise refuse without naming the element).
+fn required_attributes(element: &str) -> &'static [&'static str] {
+    match element {
+        "mass" => &["value"],
+        "inertia" => &["ixx", "ixy", "ixz", "iyy", "iyz", "izz"],
+        "limit" => &["effort", "velocity"],
+        _ => &[],
+    }
+}
+
 /// Checks the XML and returns the text urdf-rs should read.
 fn precheck(text: &str, source: &str) -> Result<String, GraphError> {
     let xml_error = |message: String| GraphError::Xml {
@@ -160,6 +171,30 @@ fn precheck(text: &str, source: &str) -> Result<String, GraphError> {
             if name == "texture" && node.attribute("filename").is_none_or(str::is_empty) {
                 textures_to_drop.push(node.range());
                 continue;
+            }
+            let missing = |attribute: &str| GraphError::MissingAttribute {
+                file: source.to_string(),
+                element: format!("{owner} {}", element_path(&node, &top)),
+                attribute: attribute.to_string(),
+            };
+            if let Some(attribute) = required_attributes(name)
+                .iter()
+                .find(|a| node.attribute(**a).is_none())
+            {
+                return Err(missing(attribute));
+            }
+            if name == "inertial" {
+                for child in ["mass", "inertia"] {
+                    if !node.children().any(|n| n.has_tag_name(child)) {
+                        return Err(GraphError::Xml {
+                            file: source.to_string(),
+                            message: format!(
+                                "{owner} {}: the required <{child}> element is missing",
+                                element_path(&node, &top)
+                            ),
+                        });
+                    }
+                }
             }
             for &(attribute, count) in numeric_attributes(name) {
                 let Some(value) = node.attribute(attribute) else {
@@ -432,5 +467,37 @@ mod tests {
         let text = TWO_LINKS.replace("continuous", "floating");
         let e = parse_urdf(&text, "f.urdf").unwrap_err();
         assert!(matches!(e, GraphError::UnsupportedJoint { ref joint, .. } if joint == "j"));
+    }
+}
+
+#[cfg(test)]
+mod required_parts {
+    use super::*;
+
+    fn joint_with(limit: &str) -> String {
+        format!(
+            r#"<robot name="v"><link name="a"/><link name="b"/>
+            <joint name="j" type="revolute"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/>{limit}</joint></robot>"#
+        )
+    }
+
+    #[test]
+    fn missing_required_parts_are_named() {
+        let e = parse_urdf(&joint_with(r#"<limit lower="-1" upper="1"/>"#), "f.urdf")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("joint 'j' <limit>") && e.contains("effort"),
+            "{e}"
+        );
+        let link = r#"<robot name="v"><link name="a"><inertial><mass value="1"/></inertial></link></robot>"#;
+        let e = parse_urdf(link, "f.urdf").unwrap_err().to_string();
+        assert!(
+            e.contains("link 'a' <inertial>") && e.contains("<inertia>"),
+            "{e}"
+        );
+        let partial = r#"<robot name="v"><link name="a"><inertial><mass value="1"/><inertia ixx="1" iyy="1" izz="1"/></inertial></link></robot>"#;
+        let e = parse_urdf(partial, "f.urdf").unwrap_err().to_string();
+        assert!(e.contains("<inertia>") && e.contains("ixy"), "{e}");
     }
 }
