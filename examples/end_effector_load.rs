@@ -1,0 +1,168 @@
+//! An arm picks up a payload the controller does not know about: the plant carries a 1.5 kg mass at the
+//! tool through an external load (its weight, in world axes), while the controller's model is the bare arm.
+//! Non-adaptive VDC leaves a tracking error the feedback alone has to hold; adaptive VDC absorbs the load
+//! into the last body's parameter estimates (its mass estimate rises) and tracks again.
+
+use vdc::prelude::*;
+
+const PAYLOAD: f64 = 1.5; // kg, held at the tool frame
+const DURATION: f64 = 2.5; // s
+
+fn arm() -> Result<Model, GraphError> {
+    RobotBuilder::new("arm_with_tool")
+        .link("base")
+        .body(
+            "turret",
+            Inertial::solid_cylinder(3.0, [0.0, 0.0, 0.1], 0.08, 0.2),
+        )
+        .body(
+            "upper",
+            Inertial::solid_box(2.0, [0.2, 0.0, 0.0], [0.4, 0.06, 0.06]),
+        )
+        .body(
+            "fore",
+            Inertial::solid_box(1.0, [0.15, 0.0, 0.0], [0.3, 0.05, 0.05]),
+        )
+        .revolute("waist", "base", "turret", JointSpec::new())
+        .revolute(
+            "shoulder",
+            "turret",
+            "upper",
+            JointSpec::new().xyz([0.0, 0.0, 0.2]).axis([0.0, 1.0, 0.0]),
+        )
+        .revolute(
+            "elbow",
+            "upper",
+            "fore",
+            JointSpec::new().xyz([0.4, 0.0, 0.0]).axis([0.0, 1.0, 0.0]),
+        )
+        .frame("tool", "fore", JointSpec::new().xyz([0.3, 0.0, 0.0]))
+        .build()
+}
+
+struct Outcome {
+    rms: f64,
+    tail: f64,
+    mass_estimates: Vec<(f64, f64, f64)>,
+}
+
+/// One closed-loop run: the plant carries the payload; the controller believes `controller_robot`.
+fn run_case(
+    plant_robot: &Robot,
+    controller_robot: Robot,
+    adaptive: bool,
+) -> Result<Outcome, Box<dyn std::error::Error>> {
+    let desired: Vec<(&str, Box<dyn JointTrajectory>)> = vec![
+        (
+            "waist",
+            Box::new(ExpressionTrajectory::parse("0.6*sin(1.5*t)")?),
+        ),
+        (
+            "shoulder",
+            Box::new(ExpressionTrajectory::parse("-0.4 + 0.3*sin(2*t)")?),
+        ),
+        (
+            "elbow",
+            Box::new(ExpressionTrajectory::parse("0.8 - 0.3*cos(2.5*t)")?),
+        ),
+    ];
+    let gains = JointGains {
+        lambda: 10.0,
+        k_joint: 5.0,
+        rho_body: 30.0,
+        rho_joint: 5.0,
+        ..JointGains::default()
+    };
+    let mut settings = ControllerSettings::with_body_bandwidth(&controller_robot, gains, 20.0)?;
+    // Estimates start at the controller's nominal model; the bounds leave room for the payload.
+    settings.bounds = BoundRule {
+        initial_fraction: 1.0,
+        lower_fraction: 0.1,
+        upper_fraction: 10.0,
+    };
+    settings.adaptive = adaptive;
+    let mut controller =
+        VdcController::with_named_trajectories(controller_robot, settings, desired)?;
+
+    let mut plant = Plant::new(plant_robot.clone(), &[0.0, -0.4, 0.5], &[0.9, 0.6, 0.0])?;
+    plant.add_load(ExternalLoad::weight(
+        plant_robot.model(),
+        "tool",
+        PAYLOAD,
+        [0.0; 3],
+        EARTH_GRAVITY,
+    )?)?;
+
+    // Each body's parameters start with its mass and first moments m·r; the forearm is the last body.
+    let fore = plant_robot.model().bodies().len() - 1;
+    let offset = (fore - 1) * controller.parameters_per_body();
+    let mut mass_estimates = Vec::new();
+    let run = SimulationSettings {
+        duration: DURATION,
+        ..SimulationSettings::default()
+    };
+    let summary = simulate(&mut plant, &mut controller, &run, &mut |step| {
+        if step.step % 500 == 0 {
+            let estimate = &step.controller.parameters().estimate;
+            mass_estimates.push((step.time, estimate[offset], estimate[offset + 1]));
+        }
+    })?;
+    let rms = summary
+        .joints
+        .iter()
+        .map(|s| s.rms_error)
+        .fold(0.0, f64::max);
+    let tail = summary
+        .joints
+        .iter()
+        .map(|s| s.max_abs_error_tail)
+        .fold(0.0, f64::max);
+    Ok(Outcome {
+        rms,
+        tail,
+        mass_estimates,
+    })
+}
+
+fn main() -> std::process::ExitCode {
+    match run() {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e}");
+            std::process::ExitCode::FAILURE
+        }
+    }
+}
+
+fn run() -> Result<(), Box<dyn std::error::Error>> {
+    let bare = Robot::new(arm()?).with_actuators(Actuator::with_armature(0.02))?;
+    println!(
+        "{PAYLOAD} kg payload at the tool of a 1 kg forearm, {DURATION} s at 1 kHz under gravity"
+    );
+    println!(
+        "{:<48} {:>14} {:>20}",
+        "controller (payload unknown to it)", "rms error", "max error, 2nd half"
+    );
+    let mut adaptive_estimates = Vec::new();
+    for (label, adaptive) in [
+        ("non-adaptive (estimates frozen at the bare arm)", false),
+        ("adaptive", true),
+    ] {
+        let outcome = run_case(&bare, bare.clone(), adaptive)?;
+        println!(
+            "{label:<48} {:>10.2e} rad {:>16.2e} rad",
+            outcome.rms, outcome.tail
+        );
+        if adaptive {
+            adaptive_estimates = outcome.mass_estimates;
+        }
+    }
+    // With the payload the forearm would have m = 2.5 kg and m·r_x = 0.15 + 1.5·0.3 = 0.6 kg·m; the 13
+    // parameters are over-parameterized, so the estimates move towards absorbing the load without having
+    // to reach those values.
+    println!("adaptive run, forearm estimates (bare arm: m = 1 kg, m·r_x = 0.15 kg·m):");
+    for (t, m, mx) in adaptive_estimates {
+        println!("  t = {t:.1} s: m = {m:.3} kg, m·r_x = {mx:.3} kg·m");
+    }
+    Ok(())
+}
