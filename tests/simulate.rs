@@ -117,7 +117,10 @@ fn broken(dir: &Path, name: &str, edit: impl Fn(&str) -> String) -> PathBuf {
         std::fs::read_to_string(root().join("robots/dual_arm_3link/scenario.toml")).unwrap();
     let robot = root().join("robots/dual_arm_3link/robot.urdf");
     let edited = edit(&original);
-    assert_ne!(edited, original, "{name}: the edit must change the scenario");
+    assert_ne!(
+        edited, original,
+        "{name}: the edit must change the scenario"
+    );
     let text = edited.replace(
         "robot = \"robot.urdf\"",
         &format!("robot = {:?}", robot.display().to_string()),
@@ -237,5 +240,34 @@ fn bad_scenarios_name_the_key() {
         );
         assert!(!stderr.contains("panicked"), "{name}: {stderr}");
     }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn gains_beyond_the_sampled_loop_limit_are_flagged_and_divergence_is_reported() {
+    let dir = scratch("gains");
+    let path = broken(&dir, "stiff", |s| {
+        s.replace("k_body = 50.0", "k_body = 20000.0")
+            .replace("duration = 20.0", "duration = 2.0")
+    });
+    let run = vdc(&[
+        "simulate",
+        path.to_str().unwrap(),
+        "--out",
+        dir.join("out").to_str().unwrap(),
+        "--no-plots",
+    ]);
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert_eq!(run.status.code(), Some(2), "{stderr}");
+    let lines: Vec<&str> = stderr.lines().collect();
+    assert_eq!(lines.len(), 2, "{stderr}");
+    assert!(
+        lines[0].starts_with("warning:") && lines[0].contains("times the control rate"),
+        "{stderr}"
+    );
+    assert!(
+        lines[1].starts_with("error:") && lines[1].contains("diverged"),
+        "{stderr}"
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }

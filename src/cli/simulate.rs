@@ -51,6 +51,19 @@ pub fn run(args: &SimulateArgs) -> Result<(), CliError> {
         std::mem::take(&mut scenario.trajectories),
     )?;
     scenario.apply_rho_weights(&mut controller)?;
+    // Warn before a run that the sampled velocity loop cannot hold (see vdc_dynamics::tuning).
+    let loop_rate = vdc_dynamics::tuning::velocity_loop_rate(
+        &scenario.plant,
+        &scenario.controller,
+        &scenario.initial_q,
+    )?;
+    let loop_margin = loop_rate / scenario.simulation.control_rate;
+    if loop_margin > 1.0 {
+        eprintln!(
+            "warning: {}: the velocity feedback (k_body, k_joint) acts at {loop_rate:.0} 1/s at the initial configuration, {loop_margin:.2} times the control rate; the sampled loop diverges above 2: lower the gains (or use controller.k_body_bandwidth) or raise control_rate",
+            scenario.file.display()
+        );
+    }
     let mut plant = Plant::new(
         scenario.plant.clone(),
         &scenario.initial_q,

@@ -16,6 +16,7 @@ pub mod rigid_body;
 pub mod robot;
 pub mod simulation;
 pub mod trajectory;
+pub mod tuning;
 
 pub use actuator::{Actuator, FrictionModel};
 pub use adaptation::{BoundRule, ProjectedEstimates};
