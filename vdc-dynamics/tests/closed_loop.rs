@@ -4,8 +4,8 @@
 use std::f64::consts::PI;
 
 use vdc_dynamics::{
-    Actuator, BoundRule, ControllerSettings, DesiredState, JointGains, JointTrajectory, Plant,
-    Robot, SimulationSettings, SimulationSummary, VdcController, simulate,
+    Actuator, BoundRule, ControllerSettings, DesiredState, JointGains, JointTrajectory,
+    Parameterization, Plant, Robot, SimulationSettings, SimulationSummary, VdcController, simulate,
 };
 use vdc_graph::Model;
 
@@ -62,6 +62,15 @@ fn trajectories(model: &Model) -> Vec<Box<dyn JointTrajectory>> {
 }
 
 fn run(rate: f64, duration: f64, adaptive: bool) -> SimulationSummary {
+    run_with(rate, duration, adaptive, Parameterization::Zhu13)
+}
+
+fn run_with(
+    rate: f64,
+    duration: f64,
+    adaptive: bool,
+    parameterization: Parameterization,
+) -> SimulationSummary {
     let truth = paper_robot();
     let gains = JointGains {
         lambda: 10.0,
@@ -72,6 +81,7 @@ fn run(rate: f64, duration: f64, adaptive: bool) -> SimulationSummary {
     };
     let mut settings = ControllerSettings::uniform(truth.dof(), gains);
     settings.adaptive = adaptive;
+    settings.parameterization = parameterization;
     settings.bounds = BoundRule {
         initial_fraction: 0.5,
         lower_fraction: 0.1,
@@ -168,4 +178,15 @@ fn a_non_finite_measurement_is_an_error_not_a_nan_torque() {
     assert!(controller.set_adaptation_gain(10_000, 1.0).is_err());
     controller.set_adaptation_gain(0, 3.0).unwrap();
     assert_eq!(controller.parameters().rho[0], 3.0);
+}
+
+#[test]
+fn physical_parameterization_tracks_and_certifies_too() {
+    let summary = run_with(1000.0, 10.0, true, Parameterization::Physical10);
+    let s = summary.stability.unwrap();
+    for stats in &summary.joints {
+        assert!(stats.max_abs_error_tail < 1e-3, "{stats:?}");
+    }
+    assert!(s.max_step_increase <= 1e-3, "{s:?}");
+    assert!(s.nu_final < s.nu_initial, "{s:?}");
 }
