@@ -157,15 +157,7 @@ impl ExternalLoad {
     /// Checks that the frame exists in `model` and every number is finite.
     pub fn check(&self, model: &Model) -> Result<(), DynamicsError> {
         if self.frame >= model.frames().len() {
-            return Err(DynamicsError::InvalidParameter {
-                what: "external load".to_string(),
-                message: format!(
-                    "frame index {} is beyond the {} link frames of robot '{}'",
-                    self.frame,
-                    model.frames().len(),
-                    model.name()
-                ),
-            });
+            return Err(self.frame_error(model));
         }
         if !(self.wrench.iter().chain(self.point.iter())).all(|x| x.is_finite()) {
             return Err(DynamicsError::InvalidParameter {
@@ -179,10 +171,29 @@ impl ExternalLoad {
         Ok(())
     }
 
+    fn frame_error(&self, model: &Model) -> DynamicsError {
+        DynamicsError::InvalidParameter {
+            what: "external load".to_string(),
+            message: format!(
+                "frame index {} is beyond the {} link frames of robot '{}'",
+                self.frame,
+                model.frames().len(),
+                model.name()
+            ),
+        }
+    }
+
     /// The body the load acts on and the load as a wrench at that body's frame, given the bodies' world
-    /// poses (needed only for [`WrenchFrame::World`]). The load must have passed [`ExternalLoad::check`].
-    pub fn body_wrench(&self, model: &Model, body_world: &[Transform]) -> (usize, SpatialVector) {
-        let frame = &model.frames()[self.frame];
+    /// poses by body index (read only for [`WrenchFrame::World`]).
+    pub fn body_wrench(
+        &self,
+        model: &Model,
+        body_world: &[Transform],
+    ) -> Result<(usize, SpatialVector), DynamicsError> {
+        let frame = model
+            .frames()
+            .get(self.frame)
+            .ok_or_else(|| self.frame_error(model))?;
         let (f, m) = (linear(&self.wrench), angular(&self.wrench));
         // The wrench about the link origin in the link's axes: a shift from the point of application.
         let at_origin = |f: Vector3<f64>, m: Vector3<f64>| spatial(&f, &(m + self.point.cross(&f)));
@@ -190,12 +201,18 @@ impl ExternalLoad {
             WrenchFrame::Link => link_wrench_to_body(frame, &at_origin(f, m)),
             WrenchFrame::World => {
                 // Shift to the link origin in world axes, then into the body frame.
-                let body = &body_world[frame.body];
+                let body = body_world
+                    .get(frame.body)
+                    .ok_or(DynamicsError::WrongLength {
+                        what: "body world poses",
+                        expected: model.bodies().len(),
+                        found: body_world.len(),
+                    })?;
                 let lever = body.rotation * (frame.placement.rotation * self.point);
                 world_wrench_to_body(frame, body, &spatial(&f, &(m + lever.cross(&f))))
             }
         };
-        (frame.body, wrench)
+        Ok((frame.body, wrench))
     }
 }
 
@@ -298,21 +315,29 @@ impl ExternalWrenches {
             model.check_len("q", q.len())?;
             self.update_poses(model, q);
         }
-        let (body, wrench) = load.body_wrench(model, &self.world);
+        let (body, wrench) = load.body_wrench(model, &self.world)?;
         self.add_body_wrench(body, wrench)
     }
 
     /// Replaces the wrenches by those of `loads` with the robot at configuration `q` (which only loads in
-    /// world axes depend on). Allocates nothing; the loads must have passed [`ExternalLoad::check`].
-    pub fn set_loads(&mut self, model: &Model, q: &[f64], loads: &[ExternalLoad]) {
+    /// world axes depend on). Allocates nothing.
+    pub fn set_loads(
+        &mut self,
+        model: &Model,
+        q: &[f64],
+        loads: &[ExternalLoad],
+    ) -> Result<(), DynamicsError> {
+        self.check_fits(model)?;
         self.clear();
         if loads.iter().any(|l| l.expressed_in == WrenchFrame::World) {
+            model.check_len("q", q.len())?;
             self.update_poses(model, q);
         }
         for load in loads {
-            let (body, wrench) = load.body_wrench(model, &self.world);
+            let (body, wrench) = load.body_wrench(model, &self.world)?;
             self.wrenches[body] += wrench;
         }
+        Ok(())
     }
 
     fn update_poses(&mut self, model: &Model, q: &[f64]) {
@@ -570,13 +595,13 @@ mod tests {
         let mut placements = world.clone();
         update_placements(model, &Q, &mut placements);
         update_world_poses(model, &placements, &Transform::identity(), &mut world);
-        let (body, at_point) = weight.body_wrench(model, &world);
+        let (body, at_point) = weight.body_wrench(model, &world).unwrap();
         let frame = &model.frames()[weight.frame];
         let tool_world = world[frame.body].compose(&frame.placement);
         let lever = tool_world.rotation * weight.point;
         let f = Vector3::new(0.0, 0.0, -2.0 * 9.81);
         let same = ExternalLoad::in_world(model, "tool", spatial(&f, &lever.cross(&f))).unwrap();
-        let (body2, at_origin) = same.body_wrench(model, &world);
+        let (body2, at_origin) = same.body_wrench(model, &world).unwrap();
         assert_eq!(body, body2);
         assert_relative_eq!(at_point, at_origin, epsilon = 1e-12);
     }

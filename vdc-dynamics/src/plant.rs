@@ -112,7 +112,7 @@ impl Environment {
         let model = robot.model();
         self.effective_tau.copy_from_slice(tau);
         if !self.loads.is_empty() {
-            self.external.set_loads(model, q, &self.loads);
+            self.external.set_loads(model, q, &self.loads)?;
             let efforts = self.external.joint_efforts(model, q)?;
             for (t, e) in self.effective_tau.iter_mut().zip(efforts) {
                 *t += e;
@@ -181,11 +181,11 @@ impl Plant {
     }
 
     /// The external loads as wrenches at each body's frame, by body index, at the plant's current state.
-    pub fn external_wrenches(&mut self) -> &[SpatialVector] {
+    pub fn external_wrenches(&mut self) -> Result<&[SpatialVector], DynamicsError> {
         let env = &mut self.environment;
         env.external
-            .set_loads(self.robot.model(), &self.q, &env.loads);
-        env.external.wrenches()
+            .set_loads(self.robot.model(), &self.q, &env.loads)?;
+        Ok(env.external.wrenches())
     }
 
     /// Replaces the built-in Coulomb and viscous friction of every actuator by `law` (a [`FrictionModel`],
@@ -342,7 +342,7 @@ impl Plant {
         let env = &mut self.environment;
         if !env.loads.is_empty() {
             env.external
-                .set_loads(self.robot.model(), &self.q, &env.loads);
+                .set_loads(self.robot.model(), &self.q, &env.loads)?;
             subtract_cut_forces(
                 &self.robot,
                 &mut self.ws,
@@ -441,8 +441,13 @@ mod tests {
             assert_relative_eq!(balance, tau[j], epsilon = 1e-10);
         }
         assert_eq!(p.loads().len(), 1);
-        assert!(p.external_wrenches()[2].norm() > 14.0);
+        assert!(p.external_wrenches().unwrap()[2].norm() > 14.0);
         p.clear_loads();
-        assert!(p.external_wrenches().iter().all(|w| w.norm() == 0.0));
+        assert!(
+            p.external_wrenches()
+                .unwrap()
+                .iter()
+                .all(|w| w.norm() == 0.0)
+        );
     }
 }
