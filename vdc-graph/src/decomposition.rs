@@ -101,6 +101,36 @@ pub struct NamedTransform {
 }
 
 /// The decomposition graph of a model, with its arms.
+///
+/// ```
+/// use vdc_graph::{CutSide, Decomposition, Inertial, JointSpec, RobotBuilder, Subsystem};
+///
+/// // A torso on a waist joint, carrying two one-joint arms.
+/// let model = RobotBuilder::new("torso")
+///     .link("base")
+///     .body("torso", Inertial::solid_box(5.0, [0.0; 3], [0.3, 0.3, 0.5]))
+///     .body("left", Inertial::solid_cylinder(1.0, [0.0, 0.0, 0.15], 0.03, 0.3))
+///     .body("right", Inertial::solid_cylinder(1.0, [0.0, 0.0, 0.15], 0.03, 0.3))
+///     .revolute("waist", "base", "torso", JointSpec::new())
+///     .revolute("left_shoulder", "torso", "left", JointSpec::new().xyz([0.0, 0.2, 0.4]).axis([0.0, 1.0, 0.0]))
+///     .revolute("right_shoulder", "torso", "right", JointSpec::new().xyz([0.0, -0.2, 0.4]).axis([0.0, 1.0, 0.0]))
+///     .build()?;
+/// let decomposition = Decomposition::new(&model);
+/// // Four objects and three joints; two cuts per joint, driving -> driven.
+/// assert_eq!(decomposition.subsystems().count(), 7);
+/// let (driving, cut, driven) = decomposition.cuts().nth(2).unwrap();
+/// assert_eq!(cut.name, "T_left_shoulder");
+/// assert_eq!(cut.side, CutSide::Top);
+/// assert_eq!(driving.to_string(), "object torso");
+/// assert!(matches!(driven, Subsystem::Joint { name, .. } if name == "left_shoulder"));
+/// // The torso branches: each shoulder starts an arm; the waist belongs to none.
+/// assert_eq!(decomposition.arms().len(), 2);
+/// // Every U-matrix at a configuration, e.g. across the left shoulder at 0.3 rad.
+/// let u = decomposition.u_matrices(&model, &[0.0, 0.3, 0.0]);
+/// let across = u.iter().find(|m| m.from == "T_left_shoulder").unwrap();
+/// assert!(across.across_joint && across.to == "B_left_shoulder");
+/// # Ok::<(), vdc_graph::GraphError>(())
+/// ```
 #[derive(Debug, Clone)]
 pub struct Decomposition {
     graph: DiGraph<Subsystem, Cut>,
