@@ -7,6 +7,7 @@ pub mod adaptation;
 pub mod controller;
 pub mod error;
 pub mod external;
+pub mod floating;
 pub mod forward_dynamics;
 pub mod inverse_dynamics;
 pub mod named;

@@ -1,0 +1,318 @@
+//! Dynamics with a floating base: the root body is free in space (a space robot's platform, a humanoid's
+//! pelvis) instead of welded to the world.
+//!
+//! The base is the root body {B_0} with `S = I_6` relative to the world (theory note §7.1). Its state is
+//! its world pose and its generalized velocity `^{B_0}V = [v; ω]` in its own frame; its acceleration is
+//! `d/dt ^{B_0}V` (the same convention as every other body). The six base "efforts" are the wrench
+//! `^{B_0}F` that the world (thrusters, reaction wheels, contacts) exerts on the base, in the base frame:
+//! zero for a free-floating robot. Joint coordinates and everything else are as for a fixed base; the
+//! floating base is chosen here, through the API, never by a URDF `floating` joint.
+
+use nalgebra::{Matrix6, Vector3};
+use vdc_graph::spatial::{SpatialVector, Transform, angular, force_cross, motion_cross, spatial};
+
+use crate::error::DynamicsError;
+use crate::robot::Robot;
+
+/// Pose and velocity of a floating base.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct BaseState {
+    /// `^{I}T_{B_0}`: the base frame in the world.
+    pub pose: Transform,
+    /// `^{B_0}V = [v; ω]`: velocity of the base origin and angular velocity, in the base frame.
+    pub velocity: SpatialVector,
+}
+
+/// Preallocated buffers of the floating-base algorithms.
+#[derive(Debug, Clone)]
+pub struct FloatingWorkspace {
+    placements: Vec<Transform>,
+    velocities: Vec<SpatialVector>,
+    accelerations: Vec<SpatialVector>,
+    forces: Vec<SpatialVector>,
+    coriolis: Vec<SpatialVector>,
+    articulated: Vec<Matrix6<f64>>,
+    inertia_axis: Vec<SpatialVector>,
+    joint_inertia: Vec<f64>,
+    joint_residual: Vec<f64>,
+}
+
+impl FloatingWorkspace {
+    /// Buffers sized for `robot`.
+    pub fn new(robot: &Robot) -> FloatingWorkspace {
+        let nb = robot.model().bodies().len();
+        let n = robot.dof();
+        FloatingWorkspace {
+            placements: vec![Transform::identity(); nb],
+            velocities: vec![SpatialVector::zeros(); nb],
+            accelerations: vec![SpatialVector::zeros(); nb],
+            forces: vec![SpatialVector::zeros(); nb],
+            coriolis: vec![SpatialVector::zeros(); nb],
+            articulated: vec![Matrix6::zeros(); nb],
+            inertia_axis: vec![SpatialVector::zeros(); nb],
+            joint_inertia: vec![0.0; n],
+            joint_residual: vec![0.0; n],
+        }
+    }
+
+    /// Body velocities of the last call, per body in its frame.
+    pub fn velocities(&self) -> &[SpatialVector] {
+        &self.velocities
+    }
+
+    /// Cut forces of the last inverse-dynamics call (`^{B}F` per body; the root's is the base wrench).
+    pub fn forces(&self) -> &[SpatialVector] {
+        &self.forces
+    }
+}
+
+/// `[g; 0]` in the base frame, with `g` the gravity vector flipped ("up").
+fn gravity_in_base(robot: &Robot, base: &BaseState) -> SpatialVector {
+    let up = -(base.pose.rotation.transpose() * robot.gravity());
+    spatial(&up, &Vector3::zeros())
+}
+
+fn check_base(base: &BaseState) -> Result<(), DynamicsError> {
+    let finite = base.pose.is_finite() && base.velocity.iter().all(|x| x.is_finite());
+    let r = &base.pose.rotation;
+    let orthonormal = (r.transpose() * r - nalgebra::Matrix3::identity())
+        .abs()
+        .max()
+        < 1e-6
+        && r.determinant() > 0.0;
+    if finite && orthonormal {
+        Ok(())
+    } else {
+        Err(DynamicsError::InvalidParameter {
+            what: "base state".to_string(),
+            message: "the pose must be finite with a proper rotation, the velocity finite"
+                .to_string(),
+        })
+    }
+}
+
+fn check_vector(what: &str, v: &SpatialVector) -> Result<(), DynamicsError> {
+    if v.iter().all(|x| x.is_finite()) {
+        Ok(())
+    } else {
+        Err(DynamicsError::InvalidParameter {
+            what: what.to_string(),
+            message: format!("{:?} is not finite", v.as_slice()),
+        })
+    }
+}
+
+/// Inverse dynamics with a floating base: from the base state and acceleration and the joint state and
+/// accelerations, the base wrench (in the base frame, moment about its origin) and the joint efforts.
+#[allow(clippy::too_many_arguments)]
+pub fn floating_inverse_dynamics(
+    robot: &Robot,
+    ws: &mut FloatingWorkspace,
+    base: &BaseState,
+    base_acceleration: &SpatialVector,
+    q: &[f64],
+    qd: &[f64],
+    qdd: &[f64],
+    base_wrench: &mut SpatialVector,
+    tau: &mut [f64],
+) -> Result<(), DynamicsError> {
+    check_base(base)?;
+    check_vector("base acceleration", base_acceleration)?;
+    robot.check_joint_values("q", q)?;
+    robot.check_joint_values("qd", qd)?;
+    robot.check_joint_values("qdd", qdd)?;
+    if tau.len() != robot.dof() {
+        return Err(DynamicsError::WrongLength {
+            what: "tau",
+            expected: robot.dof(),
+            found: tau.len(),
+        });
+    }
+    let model = robot.model();
+    ws.velocities[0] = base.velocity;
+    ws.accelerations[0] = base_acceleration + gravity_in_base(robot, base);
+    for (j, joint) in model.joints().iter().enumerate() {
+        let b = joint.child_body;
+        let p = joint.parent_body;
+        let x = joint.placement_at(q[j]);
+        ws.placements[b] = x;
+        let carried = x.velocity_to_child(&ws.velocities[p]);
+        let joint_velocity = joint.motion_subspace * qd[j];
+        ws.velocities[b] = carried + joint_velocity;
+        ws.accelerations[b] = x.velocity_to_child(&ws.accelerations[p])
+            + joint.motion_subspace * qdd[j]
+            + motion_cross(&carried, &joint_velocity);
+    }
+    for (b, inertia) in robot.inertias().iter().enumerate() {
+        let v = &ws.velocities[b];
+        ws.forces[b] = inertia.net_force(&angular(v), v, &ws.accelerations[b]);
+    }
+    for joint in model.joints().iter().rev() {
+        let carried = ws.placements[joint.child_body].force_to_parent(&ws.forces[joint.child_body]);
+        ws.forces[joint.parent_body] += carried;
+    }
+    *base_wrench = ws.forces[0];
+    for (j, joint) in model.joints().iter().enumerate() {
+        let actuator = &robot.actuators()[j];
+        tau[j] = joint.motion_subspace.dot(&ws.forces[joint.child_body])
+            + actuator.rotor_inertia * qdd[j]
+            + actuator.friction(qd[j]);
+    }
+    Ok(())
+}
+
+/// Forward dynamics with a floating base (articulated-body algorithm with a 6-DoF root): the base
+/// acceleration `d/dt ^{B_0}V` and the joint accelerations produced by the base wrench and joint efforts.
+#[allow(clippy::too_many_arguments)]
+pub fn floating_forward_dynamics(
+    robot: &Robot,
+    ws: &mut FloatingWorkspace,
+    base: &BaseState,
+    q: &[f64],
+    qd: &[f64],
+    base_wrench: &SpatialVector,
+    tau: &[f64],
+    base_acceleration: &mut SpatialVector,
+    qdd: &mut [f64],
+) -> Result<(), DynamicsError> {
+    check_base(base)?;
+    check_vector("base wrench", base_wrench)?;
+    robot.check_joint_values("q", q)?;
+    robot.check_joint_values("qd", qd)?;
+    robot.check_joint_values("tau", tau)?;
+    if qdd.len() != robot.dof() {
+        return Err(DynamicsError::WrongLength {
+            what: "qdd",
+            expected: robot.dof(),
+            found: qdd.len(),
+        });
+    }
+    let model = robot.model();
+    let joints = model.joints();
+    ws.velocities[0] = base.velocity;
+    ws.articulated[0] = robot.inertia_matrices()[0];
+    ws.forces[0] = force_cross(
+        &base.velocity,
+        &robot.inertias()[0].momentum(&base.velocity),
+    );
+    for (j, joint) in joints.iter().enumerate() {
+        let b = joint.child_body;
+        let x = joint.placement_at(q[j]);
+        ws.placements[b] = x;
+        let carried = x.velocity_to_child(&ws.velocities[joint.parent_body]);
+        let joint_velocity = joint.motion_subspace * qd[j];
+        let v = carried + joint_velocity;
+        ws.velocities[b] = v;
+        ws.coriolis[b] = motion_cross(&carried, &joint_velocity);
+        ws.articulated[b] = robot.inertia_matrices()[b];
+        // `forces` holds the articulated bias force during this algorithm.
+        ws.forces[b] = force_cross(&v, &robot.inertias()[b].momentum(&v));
+    }
+    for (j, joint) in joints.iter().enumerate().rev() {
+        let b = joint.child_body;
+        let s = &joint.motion_subspace;
+        let actuator = &robot.actuators()[j];
+        let ia = ws.articulated[b];
+        let u = ia * s;
+        let d = s.dot(&u) + actuator.rotor_inertia;
+        if d <= 0.0 || !d.is_finite() {
+            return Err(DynamicsError::SingularInertia {
+                joint: joint.name.clone(),
+            });
+        }
+        let residual = tau[j] - actuator.friction(qd[j]) - s.dot(&ws.forces[b]);
+        ws.inertia_axis[b] = u;
+        ws.joint_inertia[j] = d;
+        ws.joint_residual[j] = residual;
+        let reduced = ia - u * u.transpose() / d;
+        let reduced_bias = ws.forces[b] + reduced * ws.coriolis[b] + u * (residual / d);
+        let carry = ws.placements[b].u_matrix();
+        let p = joint.parent_body;
+        ws.articulated[p] += carry * reduced * carry.transpose();
+        ws.forces[p] += ws.placements[b].force_to_parent(&reduced_bias);
+    }
+    // The root: I_A a' = F - p_A, with a' the acceleration offset by gravity ([g; 0] folded in).
+    let Some(cholesky) = ws.articulated[0].cholesky() else {
+        return Err(DynamicsError::InvalidParameter {
+            what: "floating base".to_string(),
+            message:
+                "the whole robot's articulated inertia is singular (a massless robot cannot float)"
+                    .to_string(),
+        });
+    };
+    let root_acceleration = cholesky.solve(&(base_wrench - ws.forces[0]));
+    *base_acceleration = root_acceleration - gravity_in_base(robot, base);
+    ws.accelerations[0] = root_acceleration;
+    for (j, joint) in joints.iter().enumerate() {
+        let b = joint.child_body;
+        let a = ws.placements[b].velocity_to_child(&ws.accelerations[joint.parent_body])
+            + ws.coriolis[b];
+        let acc = (ws.joint_residual[j] - ws.inertia_axis[b].dot(&a)) / ws.joint_inertia[j];
+        qdd[j] = acc;
+        ws.accelerations[b] = a + joint.motion_subspace * acc;
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+    use nalgebra::Vector6;
+    use vdc_graph::Model;
+
+    const TREE: &str = r#"<robot name="t">
+      <link name="base"><inertial><origin xyz="0.05 0 0.02"/><mass value="8"/><inertia ixx="0.3" ixy="0.01" ixz="0" iyy="0.4" iyz="0" izz="0.5"/></inertial></link>
+      <link name="a"><inertial><origin xyz="0.2 0 0"/><mass value="2"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.05" iyz="0" izz="0.05"/></inertial></link>
+      <link name="b"><inertial><origin xyz="0 0.1 0"/><mass value="1"/><inertia ixx="0.02" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.02"/></inertial></link>
+      <joint name="ja" type="revolute"><parent link="base"/><child link="a"/><origin xyz="0.1 0.2 0" rpy="0.3 0 0"/><axis xyz="0 0.6 0.8"/><limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+      <joint name="jb" type="prismatic"><parent link="base"/><child link="b"/><origin xyz="-0.1 0 0.1"/><axis xyz="1 0 0"/><limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+    </robot>"#;
+
+    #[test]
+    fn forward_then_inverse_dynamics_round_trip() {
+        let robot = Robot::new(Model::from_urdf_str(TREE, "<string>").unwrap())
+            .with_actuators(crate::Actuator::with_armature(0.2))
+            .unwrap();
+        let mut ws = FloatingWorkspace::new(&robot);
+        let base = BaseState {
+            pose: Transform::from_xyz_rpy([0.3, -0.1, 0.5], [0.2, -0.4, 0.9]),
+            velocity: Vector6::new(0.3, -0.2, 0.1, 0.5, -0.4, 0.7),
+        };
+        let q = [0.4, 0.1];
+        let qd = [-0.6, 0.3];
+        let wrench = Vector6::new(1.0, -2.0, 0.5, 0.2, 0.1, -0.3);
+        let tau = [0.7, -1.2];
+        let mut base_acc = SpatialVector::zeros();
+        let mut qdd = [0.0; 2];
+        floating_forward_dynamics(
+            &robot,
+            &mut ws,
+            &base,
+            &q,
+            &qd,
+            &wrench,
+            &tau,
+            &mut base_acc,
+            &mut qdd,
+        )
+        .unwrap();
+        let mut wrench_back = SpatialVector::zeros();
+        let mut tau_back = [0.0; 2];
+        floating_inverse_dynamics(
+            &robot,
+            &mut ws,
+            &base,
+            &base_acc,
+            &q,
+            &qd,
+            &qdd,
+            &mut wrench_back,
+            &mut tau_back,
+        )
+        .unwrap();
+        assert_relative_eq!(wrench_back, wrench, epsilon = 1e-10);
+        assert_relative_eq!(tau_back[0], tau[0], epsilon = 1e-10);
+        assert_relative_eq!(tau_back[1], tau[1], epsilon = 1e-10);
+    }
+}
