@@ -276,14 +276,16 @@ impl Decomposition {
     /// A readable listing: subsystems, joints in internal order, cuts and arms.
     pub fn to_text(&self, model: &Model) -> String {
         let mut s = String::new();
+        let count =
+            |n: usize, one: &str, many: &str| format!("{n} {}", if n == 1 { one } else { many });
         let _ = writeln!(
             s,
-            "robot {}: {} objects, {} joints, {} cuts, {} arms",
+            "robot {}: {}, {}, {}, {}",
             model.name(),
-            model.bodies().len(),
-            model.dof(),
-            self.graph.edge_count(),
-            self.arms.len()
+            count(model.bodies().len(), "object", "objects"),
+            count(model.dof(), "joint", "joints"),
+            count(self.graph.edge_count(), "cut", "cuts"),
+            count(self.arms.len(), "arm", "arms")
         );
         s.push_str("objects (rigid bodies after merging fixed joints):\n");
         for (b, body) in model.bodies().iter().enumerate() {
