@@ -144,20 +144,17 @@ impl RunRecorder {
 
     /// Records one control step: a CSV row always, plot samples every few steps.
     pub fn record(&mut self, r: &StepRecord<'_>) -> std::io::Result<()> {
-        use std::fmt::Write as _;
+        // Shortest round-trip formatting, several times faster than `write!`: one row per control step
+        // must not slow the simulation down.
+        let mut number = zmij::Buffer::new();
         self.line.clear();
-        let _ = write!(self.line, "{}", r.time);
+        self.line.push_str(number.format(r.time));
         for j in 0..r.q.len() {
             let qd_des = r.desired[j].position;
-            let _ = write!(
-                self.line,
-                ",{},{},{},{},{}",
-                r.q[j],
-                qd_des,
-                qd_des - r.q[j],
-                r.qd[j],
-                r.tau[j]
-            );
+            for value in [r.q[j], qd_des, qd_des - r.q[j], r.qd[j], r.tau[j]] {
+                self.line.push(',');
+                self.line.push_str(number.format(value));
+            }
         }
         self.line.push('\n');
         self.csv.write_all(self.line.as_bytes())?;

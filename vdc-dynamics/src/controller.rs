@@ -385,10 +385,10 @@ impl VdcController {
             let b = j + 1;
             let parent = joint.parent;
             let x = joint.placement_at(q[j]);
-            let mut v = x.velocity_to_child(&snap.velocities[parent]);
+            let mut v = joint.velocity_to_child(&x, &snap.velocities[parent]);
             joint.add_motion(&mut v, qd[j]);
-            let carried = x.velocity_to_child(&snap.velocities_r[parent]);
-            let mut acceleration = x.velocity_to_child(&snap.accelerations_r[parent]);
+            let carried = joint.velocity_to_child(&x, &snap.velocities_r[parent]);
+            let mut acceleration = joint.velocity_to_child(&x, &snap.accelerations_r[parent]);
             joint.add_motion(&mut acceleration, snap.qdd_r[j]);
             joint.add_motion_cross(&mut acceleration, &carried, qd[j]);
             let mut vr = carried;
@@ -426,7 +426,7 @@ impl VdcController {
             let b = j + 1;
             let f = snap.forces_r[b];
             snap.tau_ar[j] = joint.project(&f);
-            let carried = snap.placements[b].force_to_parent(&f);
+            let carried = joint.force_to_parent(&snap.placements[b], &f);
             snap.forces_r[joint.parent] += carried;
         }
 

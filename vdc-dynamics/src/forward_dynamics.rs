@@ -100,6 +100,52 @@ impl Symmetric3 {
         }
     }
 
+    /// Entry `(i, j)` of the full matrix.
+    #[inline(always)]
+    fn get(&self, i: usize, j: usize) -> f64 {
+        match (i.min(j), i.max(j)) {
+            (0, 0) => self.xx,
+            (1, 1) => self.yy,
+            (2, 2) => self.zz,
+            (0, 1) => self.xy,
+            (0, 2) => self.xz,
+            _ => self.yz,
+        }
+    }
+
+    /// Sets entry `(i, j)` (and `(j, i)`).
+    #[inline(always)]
+    fn set(&mut self, i: usize, j: usize, value: f64) {
+        match (i.min(j), i.max(j)) {
+            (0, 0) => self.xx = value,
+            (1, 1) => self.yy = value,
+            (2, 2) => self.zz = value,
+            (0, 1) => self.xy = value,
+            (0, 2) => self.xz = value,
+            _ => self.yz = value,
+        }
+    }
+
+    /// `R S Rᵀ` for the rotation by the angle with cosine `c` and sine `s` about the coordinate axis `J`
+    /// whose two other indices are `I` and `K` in cyclic order (`R_II = R_KK = c`, `R_KI = s = -R_IK`).
+    #[inline(always)]
+    fn rotated_about<const I: usize, const K: usize, const J: usize>(
+        &self,
+        c: f64,
+        s: f64,
+    ) -> Symmetric3 {
+        let (ii, kk, ik) = (self.get(I, I), self.get(K, K), self.get(I, K));
+        let (ij, kj) = (self.get(I, J), self.get(K, J));
+        let (cc, ss, cs) = (c * c, s * s, c * s);
+        let mut out = *self;
+        out.set(I, I, cc * ii - 2.0 * cs * ik + ss * kk);
+        out.set(K, K, ss * ii + 2.0 * cs * ik + cc * kk);
+        out.set(I, K, cs * (ii - kk) + (cc - ss) * ik);
+        out.set(I, J, c * ij - s * kj);
+        out.set(K, J, s * ij + c * kj);
+        out
+    }
+
     #[inline(always)]
     fn add_assign(&mut self, o: &Symmetric3) {
         self.xx += o.xx;
@@ -131,8 +177,26 @@ impl Default for ArticulatedInertia {
 }
 
 impl ArticulatedInertia {
-    /// A rigid body's `M_A = [[m I, -(h×)], [(h×), I_O]]`.
+    /// Becomes the rigid body's `M_A`, in place.
     #[inline(always)]
+    fn set_rigid(&mut self, inertia: &RigidBodyInertia) {
+        let m = inertia.mass;
+        let h = inertia.first_moment;
+        let io = &inertia.inertia_origin;
+        self.a = Symmetric3 {
+            xx: m,
+            yy: m,
+            zz: m,
+            xy: 0.0,
+            xz: 0.0,
+            yz: 0.0,
+        };
+        self.b = Matrix3::new(0.0, h.z, -h.y, -h.z, 0.0, h.x, h.y, -h.x, 0.0);
+        self.c = Symmetric3::from_matrix(io);
+    }
+
+    /// A rigid body's `M_A = [[m I, -(h×)], [(h×), I_O]]`.
+    #[cfg(test)]
     fn rigid(inertia: &RigidBodyInertia) -> Self {
         let m = inertia.mass;
         let h = inertia.first_moment;
@@ -187,23 +251,72 @@ impl ArticulatedInertia {
         self.c.sub_outer(&uw, &kw);
     }
 
-    /// `self += U I Uᵀ` with `U = [[R, 0], [(r×) R, R]]` the transform `x` of the child's frame.
+    /// `self += U I Uᵀ` with `U = [[R, 0], [(r×) R, R]]` the transform `x` of the child's frame; the
+    /// rotation is a plain rotation about a coordinate axis when `joint` says so.
     #[inline(always)]
-    fn add_transformed(&mut self, child: &ArticulatedInertia, x: &Transform) {
+    fn add_transformed(
+        &mut self,
+        child: &ArticulatedInertia,
+        x: &Transform,
+        joint: &CompiledJoint,
+    ) {
         let r = &x.rotation;
-        let t = &x.translation;
         // Rotation: A1 = R A Rᵀ, B1 = R B Rᵀ, C1 = R C Rᵀ.
-        let a1 = child.a.rotated(r);
-        let b1 = r * child.b * r.transpose();
-        let c1 = child.c.rotated(r);
-        // Translation T = [[I, 0], [(t×), I]]: A2 = A1, B2 = B1 - A1 (t×),
-        // C2 = C1 + (t×) B1 + ((t×) B1)ᵀ - (t×) A1 (t×).
+        let (a1, b1, c1) = match joint.motion {
+            JointMotion::RevoluteAligned { axis, .. } if joint.unrotated => match axis {
+                0 => child.rotated_about::<1, 2, 0>(r[(1, 1)], r[(2, 1)]),
+                1 => child.rotated_about::<2, 0, 1>(r[(2, 2)], r[(0, 2)]),
+                _ => child.rotated_about::<0, 1, 2>(r[(0, 0)], r[(1, 0)]),
+            },
+            _ => (
+                child.a.rotated(r),
+                r * child.b * r.transpose(),
+                child.c.rotated(r),
+            ),
+        };
+        self.add_translated(&a1, &b1, &c1, &x.translation);
+    }
+
+    /// The three blocks rotated about a coordinate axis (see [`Symmetric3::rotated_about`]).
+    #[inline(always)]
+    fn rotated_about<const I: usize, const K: usize, const J: usize>(
+        &self,
+        c: f64,
+        s: f64,
+    ) -> (Symmetric3, Matrix3<f64>, Symmetric3) {
+        // R B Rᵀ: rows I and K mix, then columns I and K.
+        let mut b = self.b;
+        for col in 0..3 {
+            let (bi, bk) = (b[(I, col)], b[(K, col)]);
+            b[(I, col)] = c * bi - s * bk;
+            b[(K, col)] = s * bi + c * bk;
+        }
+        for row in 0..3 {
+            let (bi, bk) = (b[(row, I)], b[(row, K)]);
+            b[(row, I)] = c * bi - s * bk;
+            b[(row, K)] = s * bi + c * bk;
+        }
+        (
+            self.a.rotated_about::<I, K, J>(c, s),
+            b,
+            self.c.rotated_about::<I, K, J>(c, s),
+        )
+    }
+
+    /// `self += T [[A1, B1], [B1ᵀ, C1]] Tᵀ` with `T = [[I, 0], [(t×), I]]`:
+    /// `A2 = A1`, `B2 = B1 - A1 (t×)`, `C2 = C1 + (t×) B1 + ((t×) B1)ᵀ - (t×) A1 (t×)`.
+    #[inline(always)]
+    fn add_translated(
+        &mut self,
+        a1: &Symmetric3,
+        b1: &Matrix3<f64>,
+        c1: &Symmetric3,
+        t: &Vector3<f64>,
+    ) {
         // With G = (t×) A1 (column j = t × A1_j): A1 (t×) = -Gᵀ.
         let g0 = t.cross(&a1.column(0));
         let g1 = t.cross(&a1.column(1));
         let g2 = t.cross(&a1.column(2));
-        // B2 = B1 + Gᵀ, whose row i is g_i.
-        let b2 = b1 + Matrix3::new(g0.x, g0.y, g0.z, g1.x, g1.y, g1.z, g2.x, g2.y, g2.z);
         // K = (t×) B1, column j = t × B1_j.
         let k0 = t.cross(&b1.column(0));
         let k1 = t.cross(&b1.column(1));
@@ -212,17 +325,17 @@ impl ArticulatedInertia {
         let h0 = t.cross(&Vector3::new(g0.x, g1.x, g2.x));
         let h1 = t.cross(&Vector3::new(g0.y, g1.y, g2.y));
         let h2z = t.x * g1.z - t.y * g0.z;
-        let c2 = Symmetric3 {
+        self.a.add_assign(a1);
+        // B2 = B1 + Gᵀ, whose row i is g_i.
+        self.b += b1 + Matrix3::new(g0.x, g0.y, g0.z, g1.x, g1.y, g1.z, g2.x, g2.y, g2.z);
+        self.c.add_assign(&Symmetric3 {
             xx: c1.xx + 2.0 * k0.x + h0.x,
             yy: c1.yy + 2.0 * k1.y + h1.y,
             zz: c1.zz + 2.0 * k2.z + h2z,
             xy: c1.xy + k1.x + k0.y + h1.x,
             xz: c1.xz + k2.x + k0.z + h0.z,
             yz: c1.yz + k2.y + k1.z + h1.z,
-        };
-        self.a.add_assign(&a1);
-        self.b += b2;
-        self.c.add_assign(&c2);
+        });
     }
 }
 
@@ -251,7 +364,7 @@ pub fn forward_dynamics(
     for (j, joint) in joints.iter().enumerate() {
         let b = j + 1;
         let x = joint.placement_at(q[j]);
-        let carried = x.velocity_to_child(&ws.velocities[joint.parent]);
+        let carried = joint.velocity_to_child(&x, &ws.velocities[joint.parent]);
         let mut coriolis = SpatialVector::zeros();
         joint.add_motion_cross(&mut coriolis, &carried, qd[j]);
         let mut v = carried;
@@ -260,14 +373,16 @@ pub fn forward_dynamics(
         ws.velocities[b] = v;
         ws.coriolis[b] = coriolis;
         ws.bias[b] = inertias[b].bias_force(&v);
-        ws.articulated[b] = ArticulatedInertia::rigid(&inertias[b]);
+        ws.articulated[b].set_rigid(&inertias[b]);
     }
 
     // Pass 2, tips to root: articulated inertias and bias forces.
     for (j, joint) in joints.iter().enumerate().rev() {
         let b = j + 1;
         let actuator = &actuators[j];
-        let mut ia = ws.articulated[b];
+        // The parent comes before its children in the depth-first order.
+        let (before, from_b) = ws.articulated.split_at_mut(b);
+        let ia = &mut from_b[0];
         let u = ia.mul_subspace(joint);
         let d = joint.project(&u) + actuator.rotor_inertia;
         if d <= 0.0 || !d.is_finite() {
@@ -288,16 +403,16 @@ pub fn forward_dynamics(
         ia.reduce(&u, &u_over_d);
         let reduced_bias = ws.bias[b] + ia.mul(&ws.coriolis[b]) + u_over_d * residual;
         let x = &ws.placements[b];
-        ws.bias[p] += x.force_to_parent(&reduced_bias);
-        ws.articulated[p].add_transformed(&ia, x);
+        ws.bias[p] += joint.force_to_parent(x, &reduced_bias);
+        before[p].add_transformed(ia, x, joint);
     }
 
     // Pass 3, root to tips: accelerations.
     ws.accelerations[0] = root_acceleration(robot);
     for (j, joint) in joints.iter().enumerate() {
         let b = j + 1;
-        let a =
-            ws.placements[b].velocity_to_child(&ws.accelerations[joint.parent]) + ws.coriolis[b];
+        let a = joint.velocity_to_child(&ws.placements[b], &ws.accelerations[joint.parent])
+            + ws.coriolis[b];
         let acc = (ws.joint_residual[j] - ws.inertia_axis[b].dot(&a)) / ws.joint_inertia[j];
         qdd[j] = acc;
         let mut a = a;
@@ -356,13 +471,41 @@ mod tests {
             Vector3::new(0.3, -0.2, 0.5),
         );
         let u = t.u_matrix();
+        let general = CompiledJoint {
+            parent: 0,
+            placement: Transform::identity(),
+            motion: JointMotion::Prismatic {
+                axis: Vector3::x(),
+                direction: Vector3::x(),
+            },
+            unrotated: false,
+        };
         let mut parent = sample();
         let before = matrix(&parent);
-        parent.add_transformed(&i, &t);
+        parent.add_transformed(&i, &t, &general);
         assert_relative_eq!(
             matrix(&parent),
             before + u * matrix(&i) * u.transpose(),
             epsilon = 1e-13
         );
+        // Plain rotations about each coordinate axis take the short path.
+        for axis in 0..3 {
+            let joint = CompiledJoint {
+                parent: 0,
+                placement: Transform::translation(Vector3::new(0.3, -0.2, 0.5)),
+                motion: JointMotion::RevoluteAligned { axis, sign: -1.0 },
+                unrotated: true,
+            };
+            let x = joint.placement_at(0.7);
+            let u = x.u_matrix();
+            let mut parent = sample();
+            let before = matrix(&parent);
+            parent.add_transformed(&i, &x, &joint);
+            assert_relative_eq!(
+                matrix(&parent),
+                before + u * matrix(&i) * u.transpose(),
+                epsilon = 1e-13
+            );
+        }
     }
 }

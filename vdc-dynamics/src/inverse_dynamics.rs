@@ -157,8 +157,8 @@ pub fn inverse_dynamics(
     for (j, joint) in joints.iter().enumerate() {
         let b = j + 1;
         let x = joint.placement_at(q[j]);
-        let carried = x.velocity_to_child(&ws.velocities[joint.parent]);
-        let mut a = x.velocity_to_child(&ws.accelerations[joint.parent]);
+        let carried = joint.velocity_to_child(&x, &ws.velocities[joint.parent]);
+        let mut a = joint.velocity_to_child(&x, &ws.accelerations[joint.parent]);
         joint.add_motion(&mut a, qdd[j]);
         joint.add_motion_cross(&mut a, &carried, qd[j]);
         let mut v = carried;
@@ -174,7 +174,7 @@ pub fn inverse_dynamics(
         let f = ws.forces[b];
         let actuator = &actuators[j];
         tau[j] = joint.project(&f) + actuator.rotor_inertia * qdd[j] + friction(actuator, qd[j]);
-        let carried = ws.placements[b].force_to_parent(&f);
+        let carried = joint.force_to_parent(&ws.placements[b], &f);
         ws.forces[joint.parent] += carried;
     }
     Ok(())

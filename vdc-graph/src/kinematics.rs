@@ -12,7 +12,7 @@ use nalgebra::{Matrix3, Vector3};
 
 use crate::description::JointKind;
 use crate::model::{Joint, Model};
-use crate::spatial::{SpatialVector, Transform};
+use crate::spatial::{SpatialVector, Transform, sin_cos};
 
 /// How a joint moves, in its driven body's frame {B}; precomputed once from the model.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -55,6 +55,9 @@ pub struct CompiledJoint {
     pub placement: Transform,
     /// How the joint moves.
     pub motion: JointMotion,
+    /// True when the constant placement has no rotation (`P = I`), so that a revolute joint about a
+    /// coordinate axis turns its body frame by a plain coordinate rotation.
+    pub unrotated: bool,
 }
 
 impl CompiledJoint {
@@ -85,6 +88,7 @@ impl CompiledJoint {
             parent: joint.parent_body,
             placement: joint.placement,
             motion,
+            unrotated: p == Matrix3::identity(),
         }
     }
 
@@ -94,7 +98,7 @@ impl CompiledJoint {
         let p = &self.placement;
         match self.motion {
             JointMotion::RevoluteAligned { axis, sign } => {
-                let (s, c) = (sign * q).sin_cos();
+                let (s, c) = sin_cos(sign * q);
                 let rotation = match axis {
                     0 => rotate_columns::<1, 2>(&p.rotation, s, c),
                     1 => rotate_columns::<2, 0>(&p.rotation, s, c),
@@ -107,7 +111,7 @@ impl CompiledJoint {
                 versine_term,
                 ..
             } => {
-                let (s, c) = q.sin_cos();
+                let (s, c) = sin_cos(q);
                 Transform::new(
                     p.rotation + sin_term * s + versine_term * (1.0 - c),
                     p.translation,
@@ -116,6 +120,65 @@ impl CompiledJoint {
             JointMotion::Prismatic { direction, .. } => {
                 Transform::new(p.rotation, p.translation + direction * q)
             }
+        }
+    }
+
+    /// `^{B}V = ^{B_p}U_{B}^T ^{B_p}V` for this joint's placement `x` (from [`CompiledJoint::placement_at`]),
+    /// with a plain coordinate rotation when the joint allows it.
+    #[inline(always)]
+    pub fn velocity_to_child(&self, x: &Transform, v: &SpatialVector) -> SpatialVector {
+        match self.motion {
+            JointMotion::RevoluteAligned { axis, .. } if self.unrotated => {
+                let w = Vector3::new(v[3], v[4], v[5]);
+                let lin = Vector3::new(v[0], v[1], v[2]) + w.cross(&x.translation);
+                let r = &x.rotation;
+                let (l, a) = match axis {
+                    0 => (
+                        rotate_back::<1, 2>(r[(1, 1)], r[(2, 1)], &lin),
+                        rotate_back::<1, 2>(r[(1, 1)], r[(2, 1)], &w),
+                    ),
+                    1 => (
+                        rotate_back::<2, 0>(r[(2, 2)], r[(0, 2)], &lin),
+                        rotate_back::<2, 0>(r[(2, 2)], r[(0, 2)], &w),
+                    ),
+                    _ => (
+                        rotate_back::<0, 1>(r[(0, 0)], r[(1, 0)], &lin),
+                        rotate_back::<0, 1>(r[(0, 0)], r[(1, 0)], &w),
+                    ),
+                };
+                SpatialVector::new(l.x, l.y, l.z, a.x, a.y, a.z)
+            }
+            _ => x.velocity_to_child(v),
+        }
+    }
+
+    /// `^{B_p}F = ^{B_p}U_{B} ^{B}F` for this joint's placement `x`, with a plain coordinate rotation when
+    /// the joint allows it.
+    #[inline(always)]
+    pub fn force_to_parent(&self, x: &Transform, f: &SpatialVector) -> SpatialVector {
+        match self.motion {
+            JointMotion::RevoluteAligned { axis, .. } if self.unrotated => {
+                let force = Vector3::new(f[0], f[1], f[2]);
+                let moment = Vector3::new(f[3], f[4], f[5]);
+                let r = &x.rotation;
+                let (fo, mo) = match axis {
+                    0 => (
+                        rotate::<1, 2>(r[(1, 1)], r[(2, 1)], &force),
+                        rotate::<1, 2>(r[(1, 1)], r[(2, 1)], &moment),
+                    ),
+                    1 => (
+                        rotate::<2, 0>(r[(2, 2)], r[(0, 2)], &force),
+                        rotate::<2, 0>(r[(2, 2)], r[(0, 2)], &moment),
+                    ),
+                    _ => (
+                        rotate::<0, 1>(r[(0, 0)], r[(1, 0)], &force),
+                        rotate::<0, 1>(r[(0, 0)], r[(1, 0)], &moment),
+                    ),
+                };
+                let m = mo + x.translation.cross(&fo);
+                SpatialVector::new(fo.x, fo.y, fo.z, m.x, m.y, m.z)
+            }
+            _ => x.force_to_parent(f),
         }
     }
 
@@ -211,6 +274,25 @@ fn rotate_columns<const I: usize, const K: usize>(
     r
 }
 
+/// `R u` for the rotation about the coordinate axis whose two other indices are `I` and `K` (cyclic),
+/// with cosine `c` and sine `s`.
+#[inline(always)]
+fn rotate<const I: usize, const K: usize>(c: f64, s: f64, u: &Vector3<f64>) -> Vector3<f64> {
+    let mut out = *u;
+    out[I] = c * u[I] - s * u[K];
+    out[K] = s * u[I] + c * u[K];
+    out
+}
+
+/// `Rᵀ u` for the same rotation.
+#[inline(always)]
+fn rotate_back<const I: usize, const K: usize>(c: f64, s: f64, u: &Vector3<f64>) -> Vector3<f64> {
+    let mut out = *u;
+    out[I] = c * u[I] + s * u[K];
+    out[K] = c * u[K] - s * u[I];
+    out
+}
+
 /// `x += [v; ω] ×_m [0; e_axis r]` for the coordinate axis whose two other indices are `I` and `K`
 /// (cyclic order): `u × e_axis = u_K e_I - u_I e_K`.
 #[inline(always)]
@@ -269,7 +351,7 @@ pub fn propagate_velocities(
     velocities[0] = SpatialVector::zeros();
     for (j, joint) in model.compiled_joints().iter().enumerate() {
         let b = j + 1;
-        let mut v = placements[b].velocity_to_child(&velocities[joint.parent]);
+        let mut v = joint.velocity_to_child(&placements[b], &velocities[joint.parent]);
         joint.add_motion(&mut v, qd[j]);
         velocities[b] = v;
     }
@@ -301,8 +383,8 @@ pub fn propagate_required_motion(
     for (j, joint) in model.compiled_joints().iter().enumerate() {
         let b = j + 1;
         let x = &placements[b];
-        let carried = x.velocity_to_child(&velocities_r[joint.parent]);
-        let mut a = x.velocity_to_child(&accelerations_r[joint.parent]);
+        let carried = joint.velocity_to_child(x, &velocities_r[joint.parent]);
+        let mut a = joint.velocity_to_child(x, &accelerations_r[joint.parent]);
         joint.add_motion(&mut a, qdd_r[j]);
         joint.add_motion_cross(&mut a, &carried, qd[j]);
         accelerations_r[b] = a;
@@ -385,7 +467,7 @@ mod tests {
     fn compiled_joints_match_the_description() {
         let urdf = r#"<robot name="axes">
           <link name="l0"/><link name="l1"/><link name="l2"/><link name="l3"/><link name="l4"/>
-          <link name="l5"/><link name="l6"/><link name="l7"/>
+          <link name="l5"/><link name="l6"/><link name="l7"/><link name="l8"/><link name="l9"/>
           <joint name="x" type="revolute"><parent link="l0"/><child link="l1"/><origin xyz="0.1 0 0.3" rpy="0.2 -0.4 0.1"/><axis xyz="1 0 0"/><limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
           <joint name="y" type="continuous"><parent link="l1"/><child link="l2"/><origin xyz="0 0.2 0" rpy="0.5 0 0.3"/><axis xyz="0 1 0"/></joint>
           <joint name="z" type="continuous"><parent link="l2"/><child link="l3"/><origin xyz="0.3 0 0.1" rpy="0 0.7 0"/><axis xyz="0 0 1"/></joint>
@@ -393,6 +475,8 @@ mod tests {
           <joint name="my" type="continuous"><parent link="l4"/><child link="l5"/><origin xyz="0 0 0.1"/><axis xyz="0 -1 0"/></joint>
           <joint name="g" type="continuous"><parent link="l5"/><child link="l6"/><origin xyz="0.1 0.1 0.1" rpy="1 2 3"/><axis xyz="0 0.6 0.8"/></joint>
           <joint name="p" type="prismatic"><parent link="l6"/><child link="l7"/><origin xyz="0 0.1 0" rpy="0.3 0.2 0.1"/><axis xyz="0.48 0.6 0.64"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+          <joint name="ux" type="continuous"><parent link="l7"/><child link="l8"/><origin xyz="0.2 0 0.1"/><axis xyz="1 0 0"/></joint>
+          <joint name="uz" type="continuous"><parent link="l8"/><child link="l9"/><origin xyz="0 0.3 0"/><axis xyz="0 0 1"/></joint>
         </robot>"#;
         let m = Model::from_urdf_str(urdf, "<string>").unwrap();
         let v = SpatialVector::new(0.3, -0.7, 0.2, 1.1, -0.4, 0.9);
@@ -404,6 +488,17 @@ mod tests {
                 assert_relative_eq!(ours.translation, theirs.translation, epsilon = 1e-14);
             }
             assert_relative_eq!(compiled.subspace(), joint.motion_subspace, epsilon = 0.0);
+            let x = compiled.placement_at(0.9);
+            assert_relative_eq!(
+                compiled.velocity_to_child(&x, &v),
+                x.velocity_to_child(&v),
+                epsilon = 1e-15
+            );
+            assert_relative_eq!(
+                compiled.force_to_parent(&x, &v),
+                x.force_to_parent(&v),
+                epsilon = 1e-15
+            );
             assert_relative_eq!(
                 compiled.project(&v),
                 joint.motion_subspace.dot(&v),
@@ -426,6 +521,14 @@ mod tests {
                 JointMotion::Prismatic { .. } => "p".to_string(),
             })
             .collect();
-        assert_eq!(kinds, ["01", "11", "21", "2-1", "1-1", "r", "p"]);
+        assert_eq!(
+            kinds,
+            ["01", "11", "21", "2-1", "1-1", "r", "p", "01", "21"]
+        );
+        let unrotated: Vec<_> = m.compiled_joints().iter().map(|c| c.unrotated).collect();
+        assert_eq!(
+            unrotated,
+            [false, false, false, false, true, false, false, true, true]
+        );
     }
 }

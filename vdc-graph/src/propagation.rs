@@ -26,7 +26,7 @@ pub fn back_propagate_forces(
 ) {
     for (j, joint) in model.compiled_joints().iter().enumerate().rev() {
         let b = j + 1;
-        let carried = placements[b].force_to_parent(&forces[b]);
+        let carried = joint.force_to_parent(&placements[b], &forces[b]);
         forces[joint.parent] += carried;
     }
 }

@@ -37,6 +37,55 @@ pub fn spatial(lin: &Vector3<f64>, ang: &Vector3<f64>) -> SpatialVector {
     Vector6::new(lin.x, lin.y, lin.z, ang.x, ang.y, ang.z)
 }
 
+/// `(sin x, cos x)`, inlined: one shared reduction by π/2 and two short polynomials, within a couple of
+/// units in the last place of the library functions for `|x| < 10⁶` (beyond, it defers to them).
+///
+/// The joint placements need one sine and cosine per joint per pass; a library call there would also
+/// make every live floating-point register spill around it.
+#[inline(always)]
+pub fn sin_cos(x: f64) -> (f64, f64) {
+    // π/2 split in a 33-bit head (exact products with any reduction count below 2²⁰) and its remainder.
+    const PIO2_HI: f64 = f64::from_bits(0x3FF9_21FB_5440_0000);
+    const PIO2_LO: f64 = 6.077_100_506_506_192e-11;
+    // Adding and subtracting 1.5·2⁵² rounds to the nearest integer.
+    const ROUNDER: f64 = 6_755_399_441_055_744.0;
+    if x.is_nan() || x.abs() >= 1e6 {
+        return x.sin_cos();
+    }
+    let k = (x * std::f64::consts::FRAC_2_PI + ROUNDER) - ROUNDER;
+    let r = (x - k * PIO2_HI) - k * PIO2_LO;
+    let z = r * r;
+    // Taylor series to r¹⁷ and r¹⁸: on |r| ≤ π/4 the first omitted terms are below 1e-19.
+    let sin = r + r
+        * z
+        * (-1.0 / 6.0
+            + z * (1.0 / 120.0
+                + z * (-1.0 / 5040.0
+                    + z * (1.0 / 362_880.0
+                        + z * (-1.0 / 39_916_800.0
+                            + z * (1.0 / 6_227_020_800.0
+                                + z * (-1.0 / 1_307_674_368_000.0
+                                    + z * (1.0 / 355_687_428_096_000.0))))))));
+    let cos = 1.0 - 0.5 * z
+        + z * z
+            * (1.0 / 24.0
+                + z * (-1.0 / 720.0
+                    + z * (1.0 / 40_320.0
+                        + z * (-1.0 / 3_628_800.0
+                            + z * (1.0 / 479_001_600.0
+                                + z * (-1.0 / 87_178_291_200.0
+                                    + z * (1.0 / 20_922_789_888_000.0
+                                        + z * (-1.0 / 6_402_373_705_728_000.0))))))));
+    // Quadrant k mod 4: (sin, cos) → (s, c), (c, -s), (-s, -c), (-c, s), chosen without branches.
+    let quadrant = k as i64 as u64;
+    let odd = (quadrant & 1).wrapping_neg();
+    let sign = (quadrant & 2) << 62;
+    let (sb, cb) = (sin.to_bits(), cos.to_bits());
+    let s = (sb & !odd) | (cb & odd);
+    let c = (cb & !odd) | ((sb ^ (1 << 63)) & odd);
+    (f64::from_bits(s ^ sign), f64::from_bits(c ^ sign))
+}
+
 /// The skew matrix `(r ×)` with `(r ×) u = r × u`.
 #[inline]
 pub fn skew(r: &Vector3<f64>) -> Matrix3<f64> {
@@ -262,5 +311,38 @@ mod tests {
         let ry = Rotation3::from_axis_angle(&Vector3::y_axis(), 0.2);
         let rz = Rotation3::from_axis_angle(&Vector3::z_axis(), 0.3);
         assert_relative_eq!(t.rotation, (rz * ry * rx).into_inner(), epsilon = 1e-15);
+    }
+
+    #[test]
+    fn sin_cos_matches_the_library() {
+        let mut worst = 0.0f64;
+        let mut x = -1000.0;
+        while x < 1000.0 {
+            let (s, c) = sin_cos(x);
+            worst = worst.max((s - x.sin()).abs()).max((c - x.cos()).abs());
+            x += 0.000_731;
+        }
+        for x in [
+            0.0,
+            -0.0,
+            1e-300,
+            1e-8,
+            std::f64::consts::FRAC_PI_2,
+            std::f64::consts::PI,
+            -std::f64::consts::FRAC_PI_4,
+            123_456.7,
+            999_999.0,
+            1e7,
+            f64::INFINITY,
+        ] {
+            let (s, c) = sin_cos(x);
+            let (ls, lc) = x.sin_cos();
+            assert!(
+                (s.is_nan() && ls.is_nan()) || (s - ls).abs().max((c - lc).abs()) <= 4.5e-16,
+                "{x}"
+            );
+        }
+        assert!(worst <= 4.5e-16, "worst error {worst:e}");
+        assert_eq!(sin_cos(0.0), (0.0, 1.0));
     }
 }
