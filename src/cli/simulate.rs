@@ -74,6 +74,9 @@ pub fn run(args: &SimulateArgs) -> Result<(), CliError> {
             path: args.out.display().to_string(),
             source,
         })?;
+    if args.no_plots {
+        recorder = recorder.without_figures();
+    }
     let progress = if std::io::stderr().is_terminal() {
         let bar = ProgressBar::new(periods as u64 + 1);
         bar.set_style(

@@ -31,6 +31,7 @@ pub struct RunRecorder {
     groups: Vec<JointGroup>,
     csv: BufWriter<File>,
     stride: usize,
+    figures: bool,
     time: Vec<f64>,
     q: Vec<Vec<f64>>,
     q_desired: Vec<Vec<f64>>,
@@ -127,6 +128,7 @@ impl RunRecorder {
             groups,
             csv,
             stride: (periods + 1).div_ceil(MAX_PLOT_SAMPLES).max(1),
+            figures: true,
             time: Vec::new(),
             q: vec![Vec::new(); n],
             q_desired: vec![Vec::new(); n],
@@ -140,6 +142,12 @@ impl RunRecorder {
             desired_q: vec![0.0; n],
             line: String::with_capacity(64 * (n + 1)),
         })
+    }
+
+    /// Keeps only the CSV: no plot samples are collected (for a run without figures).
+    pub fn without_figures(mut self) -> RunRecorder {
+        self.figures = false;
+        self
     }
 
     /// Records one control step: a CSV row always, plot samples every few steps.
@@ -158,7 +166,7 @@ impl RunRecorder {
         }
         self.line.push('\n');
         self.csv.write_all(self.line.as_bytes())?;
-        if !r.step.is_multiple_of(self.stride) {
+        if !self.figures || !r.step.is_multiple_of(self.stride) {
             return Ok(());
         }
         self.time.push(r.time);

@@ -118,14 +118,25 @@ pub(crate) fn check_joint_values(
     }
 }
 
-/// Friction torque `k_c σ(q̇) + b q̇`, skipping the Coulomb shape when there is no Coulomb friction.
+/// Friction torque `k_c σ(q̇) + b q̇`, skipping the Coulomb shape when there is no Coulomb friction, and
+/// its `tanh` where the smoothed shape is saturated: for `|q̇/ε| ≥ 20`, `1 - tanh < 10⁻¹⁷`, so `tanh` is
+/// exactly ±1 in double precision.
 #[inline]
 pub(crate) fn friction(actuator: &Actuator, qd: f64) -> f64 {
     if actuator.coulomb == 0.0 {
-        actuator.viscous * qd
-    } else {
-        actuator.coulomb * actuator.coulomb_shape(qd) + actuator.viscous * qd
+        return actuator.viscous * qd;
     }
+    let shape = if actuator.coulomb_smoothing > 0.0 {
+        let x = qd / actuator.coulomb_smoothing;
+        if x.abs() >= 20.0 {
+            1.0f64.copysign(x)
+        } else {
+            x.tanh()
+        }
+    } else {
+        actuator.coulomb_shape(qd)
+    };
+    actuator.coulomb * shape + actuator.viscous * qd
 }
 
 /// Joint efforts `τ` (N·m or N) for positions `q`, velocities `qd` and accelerations `qdd`, including
@@ -220,4 +231,32 @@ pub fn mass_matrix(robot: &Robot, q: &[f64]) -> Result<DMatrix<f64>, DynamicsErr
         }
     }
     Ok(m)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn friction_matches_the_actuator_law() {
+        let actuator = Actuator {
+            rotor_inertia: 0.0,
+            coulomb: 0.4,
+            viscous: 0.1,
+            coulomb_smoothing: 0.01,
+        };
+        let exact = Actuator {
+            coulomb_smoothing: 0.0,
+            ..actuator
+        };
+        for i in -400..=400 {
+            let qd = i as f64 * 0.0013;
+            assert_eq!(friction(&actuator, qd), actuator.friction(qd), "{qd}");
+            assert_eq!(friction(&exact, qd), exact.friction(qd), "{qd}");
+        }
+        assert!(all_finite(&[1.0, -2.0, 0.0, 3.0, 4.0]));
+        assert!(!all_finite(&[1.0, -2.0, 0.0, 3.0, f64::NAN]));
+        assert!(!all_finite(&[f64::INFINITY]));
+        assert!(all_finite(&[]));
+    }
 }

@@ -58,6 +58,10 @@ pub struct Plant {
     dqd: [Vec<f64>; 4],
     scratch: Vec<f64>,
     environment: Environment,
+    /// The last [`Plant::accelerations`] at the current state: `(valid, tau, qdd)`. The first RK4 stage
+    /// of the next [`Plant::advance`] under the same torque reuses it (the certificate asks for exactly
+    /// that forward dynamics every control period).
+    last: (bool, Vec<f64>, Vec<f64>),
 }
 
 /// What acts on the plant besides the applied torque: external loads and a friction law of one's own.
@@ -157,6 +161,7 @@ impl Plant {
             dq: [zeros(), zeros(), zeros(), zeros()],
             dqd: [zeros(), zeros(), zeros(), zeros()],
             scratch: zeros(),
+            last: (false, zeros(), zeros()),
             environment: Environment::new(&robot),
             robot,
         })
@@ -167,12 +172,14 @@ impl Plant {
     pub fn add_load(&mut self, load: ExternalLoad) -> Result<(), DynamicsError> {
         load.check(self.robot.model())?;
         self.environment.loads.push(load);
+        self.last.0 = false;
         Ok(())
     }
 
     /// Removes every external load.
     pub fn clear_loads(&mut self) {
         self.environment.loads.clear();
+        self.last.0 = false;
     }
 
     /// The external loads acting on the plant.
@@ -214,11 +221,13 @@ impl Plant {
             law: Arc::new(law),
             frictionless,
         });
+        self.last.0 = false;
     }
 
     /// Goes back to each actuator's built-in friction law.
     pub fn clear_friction_model(&mut self) {
         self.environment.friction = None;
+        self.last.0 = false;
     }
 
     /// The true robot.
@@ -247,6 +256,7 @@ impl Plant {
         self.robot.check_joint_values("qd", qd)?;
         self.q.copy_from_slice(q);
         self.qd.copy_from_slice(qd);
+        self.last.0 = false;
         Ok(())
     }
 
@@ -258,7 +268,9 @@ impl Plant {
         let substeps = substeps.max(1);
         let h = dt / substeps as f64;
         for _ in 0..substeps {
-            if let Err(e) = self.rk4_step(tau, h) {
+            let step = self.rk4_step(tau, h);
+            self.last.0 = false;
+            if let Err(e) = step {
                 return Err(match e {
                     DynamicsError::NonFinite { what, joint, .. } => DynamicsError::Diverged {
                         time: self.time,
@@ -300,6 +312,10 @@ impl Plant {
                 self.stage_qd[i] = self.qd[i] + STAGE[k] * h * dqd_prev;
             }
             self.dq[k].copy_from_slice(&self.stage_qd);
+            if k == 0 && self.last.0 && self.last.1 == tau {
+                self.dqd[0].copy_from_slice(&self.last.2);
+                continue;
+            }
             self.environment.accelerations(
                 &self.robot,
                 &mut self.ws,
@@ -320,8 +336,15 @@ impl Plant {
 
     /// Joint accelerations now, under `tau`.
     pub fn accelerations(&mut self, tau: &[f64], qdd: &mut [f64]) -> Result<(), DynamicsError> {
+        self.last.0 = false;
         self.environment
-            .accelerations(&self.robot, &mut self.ws, &self.q, &self.qd, tau, qdd)
+            .accelerations(&self.robot, &mut self.ws, &self.q, &self.qd, tau, qdd)?;
+        if tau.len() == self.last.1.len() && qdd.len() == self.last.2.len() {
+            self.last.1.copy_from_slice(tau);
+            self.last.2.copy_from_slice(qdd);
+            self.last.0 = true;
+        }
+        Ok(())
     }
 
     /// The true cut forces `^{B}F` (what each joint exerts on its body) and body velocities now, for the
@@ -391,6 +414,22 @@ mod tests {
             })
             .unwrap();
         Plant::new(robot, &[0.3, -0.6], &[0.5, -0.8]).unwrap()
+    }
+
+    /// Asking for the accelerations first (as the certificate does) leaves the integration unchanged,
+    /// to the bit, whether the next torque is the same or not.
+    #[test]
+    fn reused_accelerations_change_nothing() {
+        let (mut a, mut b) = (plant(), plant());
+        let mut qdd = [0.0; 2];
+        for (k, tau) in [[1.0, -0.5], [1.0, -0.5], [0.2, 0.7]].iter().enumerate() {
+            a.advance(tau, 1e-3, 2).unwrap();
+            b.accelerations(if k == 2 { &[9.0, 9.0] } else { tau }, &mut qdd)
+                .unwrap();
+            b.advance(tau, 1e-3, 2).unwrap();
+            assert_eq!(a.q(), b.q());
+            assert_eq!(a.qd(), b.qd());
+        }
     }
 
     /// A friction closure equal to the built-in law changes nothing.
