@@ -97,12 +97,11 @@ impl StabilityMonitor {
         let mut nu = 0.0;
         // Parameter-error terms of every subsystem (bodies and joints alike).
         if controller.settings().adaptive {
-            for (((theta, hat), rho), _) in self
+            for ((theta, hat), rho) in self
                 .true_parameters
                 .iter()
                 .zip(&estimates.estimate)
                 .zip(&estimates.rho)
-                .zip(0..)
             {
                 if *rho > 0.0 {
                     nu += (theta - hat).powi(2) / (2.0 * rho);
