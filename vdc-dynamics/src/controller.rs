@@ -16,6 +16,7 @@ use vdc_graph::spatial::{SpatialVector, Transform, angular, spatial};
 use crate::actuator::coulomb_shape;
 use crate::adaptation::{BoundRule, ProjectedEstimates};
 use crate::error::DynamicsError;
+use crate::external::{ExternalLoad, ExternalWrenches};
 use crate::inverse_dynamics::{all_finite, check_joint_values};
 use crate::rigid_body::{
     PHYSICAL_PARAMETERS, ZHU_PARAMETERS, physical_force_and_signal, zhu_force_and_signal,
@@ -139,6 +140,8 @@ pub struct VdcController {
     actuator_columns: usize,
     snapshot: ControlSnapshot,
     last_time: Option<f64>,
+    known_loads: Vec<ExternalLoad>,
+    known_wrenches: ExternalWrenches,
 }
 
 impl VdcController {
@@ -231,6 +234,7 @@ impl VdcController {
             tau_ar: vec![0.0; n],
             placements: vec![Transform::identity(); nb],
         };
+        let known_wrenches = ExternalWrenches::new(robot.model());
         Ok(VdcController {
             robot,
             s: vec![0.0; total],
@@ -241,6 +245,8 @@ impl VdcController {
             actuator_columns,
             snapshot,
             last_time: None,
+            known_loads: Vec::new(),
+            known_wrenches,
         })
     }
 
@@ -421,6 +427,16 @@ impl VdcController {
             snap.accelerations_r[b] = acceleration;
             snap.forces_r[b] = model_force + damping;
         }
+        // Known external wrenches (a measured contact force, a payload the controller is told about): the
+        // environment is a driven subsystem at a cut of the body, and the driven cut of the body has to
+        // supply that much less.
+        if !self.known_loads.is_empty() {
+            self.known_wrenches.set_loads(model, q, &self.known_loads)?;
+            vdc_graph::external::subtract_external_wrenches(
+                &mut snap.forces_r,
+                self.known_wrenches.wrenches(),
+            );
+        }
         // Backward pass: required cut forces F_r and the joints' share τ_ar = Sᵀ F_r.
         for (j, joint) in joints.iter().enumerate().rev() {
             let b = j + 1;
@@ -457,6 +473,56 @@ impl VdcController {
             });
         }
         Ok(())
+    }
+}
+
+/// Wrenches the controller is told about.
+impl VdcController {
+    /// Tells the controller about a wrench the environment applies to the robot — a measured contact
+    /// force, a payload it should carry — from now on. Its back-propagation then takes the wrench off the
+    /// required cut forces (the environment becomes a driven subsystem at a cut of the body, theory note
+    /// §3.3), so the joints no longer fight it through feedback alone. A load in world axes is mapped with
+    /// the measured configuration at every step.
+    ///
+    /// ```
+    /// use vdc_dynamics::trajectory::{ConstantTrajectory, JointTrajectory};
+    /// use vdc_dynamics::{ControllerSettings, ExternalLoad, JointGains, Robot, VdcController};
+    /// use vdc_graph::{Inertial, JointSpec, RobotBuilder};
+    ///
+    /// let model = RobotBuilder::new("arm")
+    ///     .link("base")
+    ///     .body("link", Inertial::solid_box(1.0, [0.25, 0.0, 0.0], [0.5, 0.05, 0.05]))
+    ///     .revolute("shoulder", "base", "link", JointSpec::new().axis([0.0, 1.0, 0.0]))
+    ///     .frame("tool", "link", JointSpec::new().xyz([0.5, 0.0, 0.0]))
+    ///     .build()?;
+    /// let robot = Robot::new(model);
+    /// let hold: Vec<(&str, Box<dyn JointTrajectory>)> = vec![("shoulder", Box::new(ConstantTrajectory(0.0)))];
+    /// let settings = ControllerSettings::uniform(1, JointGains::default());
+    /// let mut controller = VdcController::with_named_trajectories(robot.clone(), settings, hold)?;
+    /// let mut tau = [0.0];
+    /// controller.step(0.0, &[0.0], &[0.0], &mut tau)?;
+    /// let bare = tau[0];
+    /// // A 2 kg payload's weight at the tool, 0.5 m out: 2·9.81·0.5 N·m more to hold.
+    /// let payload = ExternalLoad::weight(robot.model(), "tool", 2.0, [0.0; 3], [0.0, 0.0, -9.81])?;
+    /// controller.add_known_load(payload)?;
+    /// controller.step(0.001, &[0.0], &[0.0], &mut tau)?;
+    /// assert!((tau[0] - bare + 2.0 * 9.81 * 0.5).abs() < 1e-9);
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    pub fn add_known_load(&mut self, load: ExternalLoad) -> Result<(), DynamicsError> {
+        load.check(self.robot.model())?;
+        self.known_loads.push(load);
+        Ok(())
+    }
+
+    /// Forgets every known load.
+    pub fn clear_known_loads(&mut self) {
+        self.known_loads.clear();
+    }
+
+    /// The loads the controller is told about.
+    pub fn known_loads(&self) -> &[ExternalLoad] {
+        &self.known_loads
     }
 }
 
