@@ -1,12 +1,18 @@
-//! An arm picks up a payload the controller does not know about: the plant carries a 1.5 kg mass at the
-//! tool through an external load (its weight, in world axes), while the controller's model is the bare arm.
-//! Non-adaptive VDC leaves a tracking error the feedback alone has to hold; adaptive VDC absorbs the load
-//! into the last body's parameter estimates (its mass estimate rises) and tracks again.
+//! An arm picks up a payload: the plant carries a 1.5 kg mass at the tool through an external load (its
+//! weight, in world axes), while the controller's model is the bare arm. Three controllers:
+//!
+//! - non-adaptive, not told about the payload: the feedback alone holds it, with a large tracking error;
+//! - adaptive, not told: the adaptation absorbs the load into the last body's parameter estimates;
+//! - non-adaptive, told about the payload (`add_known_load`): its force back-propagation takes the load
+//!   off the required cut forces, as a measured wrench would be fed forward.
+//!
+//! The stability certificate shows the difference too: an unknown load is a boundary term the proof does
+//! not cover (`ν_total` may rise), a known one is not.
 
 use vdc::prelude::*;
 
 const PAYLOAD: f64 = 1.5; // kg, held at the tool frame
-const DURATION: f64 = 2.5; // s
+const DURATION: f64 = 2.0; // s
 
 fn arm() -> Result<Model, GraphError> {
     RobotBuilder::new("arm_with_tool")
@@ -43,14 +49,15 @@ fn arm() -> Result<Model, GraphError> {
 struct Outcome {
     rms: f64,
     tail: f64,
-    mass_estimates: Vec<(f64, f64, f64)>,
+    stability: StabilityReport,
+    estimates: Vec<(f64, f64, f64)>,
 }
 
-/// One closed-loop run: the plant carries the payload; the controller believes `controller_robot`.
+/// One closed-loop run; the plant always carries the payload.
 fn run_case(
-    plant_robot: &Robot,
-    controller_robot: Robot,
+    robot: &Robot,
     adaptive: bool,
+    told: bool,
 ) -> Result<Outcome, Box<dyn std::error::Error>> {
     let desired: Vec<(&str, Box<dyn JointTrajectory>)> = vec![
         (
@@ -73,30 +80,27 @@ fn run_case(
         rho_joint: 5.0,
         ..JointGains::default()
     };
-    let mut settings = ControllerSettings::with_body_bandwidth(&controller_robot, gains, 20.0)?;
-    // Estimates start at the controller's nominal model; the bounds leave room for the payload.
+    let mut settings = ControllerSettings::with_body_bandwidth(robot, gains, 20.0)?;
+    // Estimates start at the bare arm's parameters; the bounds leave room for the payload.
     settings.bounds = BoundRule {
         initial_fraction: 1.0,
         lower_fraction: 0.1,
         upper_fraction: 10.0,
     };
     settings.adaptive = adaptive;
-    let mut controller =
-        VdcController::with_named_trajectories(controller_robot, settings, desired)?;
+    let mut controller = VdcController::with_named_trajectories(robot.clone(), settings, desired)?;
 
-    let mut plant = Plant::new(plant_robot.clone(), &[0.0, -0.4, 0.5], &[0.9, 0.6, 0.0])?;
-    plant.add_load(ExternalLoad::weight(
-        plant_robot.model(),
-        "tool",
-        PAYLOAD,
-        [0.0; 3],
-        EARTH_GRAVITY,
-    )?)?;
+    let payload = ExternalLoad::weight(robot.model(), "tool", PAYLOAD, [0.0; 3], EARTH_GRAVITY)?;
+    let mut plant = Plant::new(robot.clone(), &[0.0, -0.4, 0.5], &[0.9, 0.6, 0.0])?;
+    plant.add_load(payload)?;
+    if told {
+        controller.add_known_load(payload)?;
+    }
 
     // Each body's parameters start with its mass and first moments m·r; the forearm is the last body.
-    let fore = plant_robot.model().bodies().len() - 1;
+    let fore = robot.model().bodies().len() - 1;
     let offset = (fore - 1) * controller.parameters_per_body();
-    let mut mass_estimates = Vec::new();
+    let mut estimates = Vec::new();
     let run = SimulationSettings {
         duration: DURATION,
         ..SimulationSettings::default()
@@ -104,7 +108,7 @@ fn run_case(
     let summary = simulate(&mut plant, &mut controller, &run, &mut |step| {
         if step.step % 500 == 0 {
             let estimate = &step.controller.parameters().estimate;
-            mass_estimates.push((step.time, estimate[offset], estimate[offset + 1]));
+            estimates.push((step.time, estimate[offset], estimate[offset + 1]));
         }
     })?;
     let rms = summary
@@ -117,10 +121,12 @@ fn run_case(
         .iter()
         .map(|s| s.max_abs_error_tail)
         .fold(0.0, f64::max);
+    let stability = summary.stability.ok_or("the run was not certified")?;
     Ok(Outcome {
         rms,
         tail,
-        mass_estimates,
+        stability,
+        estimates,
     })
 }
 
@@ -135,26 +141,28 @@ fn main() -> std::process::ExitCode {
 }
 
 fn run() -> Result<(), Box<dyn std::error::Error>> {
-    let bare = Robot::new(arm()?).with_actuators(Actuator::with_armature(0.02))?;
+    let robot = Robot::new(arm()?).with_actuators(Actuator::with_armature(0.02))?;
     println!(
         "{PAYLOAD} kg payload at the tool of a 1 kg forearm, {DURATION} s at 1 kHz under gravity"
     );
     println!(
-        "{:<48} {:>14} {:>20}",
-        "controller (payload unknown to it)", "rms error", "max error, 2nd half"
+        "{:<34} {:>13} {:>19} {:>22}",
+        "controller", "rms error", "max error, 2nd half", "largest step of nu_total"
     );
+    let cases = [
+        ("non-adaptive, payload unknown", false, false),
+        ("adaptive, payload unknown", true, false),
+        ("non-adaptive, told the payload", false, true),
+    ];
     let mut adaptive_estimates = Vec::new();
-    for (label, adaptive) in [
-        ("non-adaptive (estimates frozen at the bare arm)", false),
-        ("adaptive", true),
-    ] {
-        let outcome = run_case(&bare, bare.clone(), adaptive)?;
+    for (label, adaptive, told) in cases {
+        let outcome = run_case(&robot, adaptive, told)?;
         println!(
-            "{label:<48} {:>10.2e} rad {:>16.2e} rad",
-            outcome.rms, outcome.tail
+            "{label:<34} {:>9.2e} rad {:>15.2e} rad {:>20.2e} J",
+            outcome.rms, outcome.tail, outcome.stability.max_step_increase_absolute
         );
         if adaptive {
-            adaptive_estimates = outcome.mass_estimates;
+            adaptive_estimates = outcome.estimates;
         }
     }
     // With the payload the forearm would have m = 2.5 kg and m·r_x = 0.15 + 1.5·0.3 = 0.6 kg·m; the 13
