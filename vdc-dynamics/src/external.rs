@@ -11,8 +11,8 @@
 //! [`forward_dynamics_with_external`] and [`inverse_dynamics_with_external`] evaluate that equation both
 //! ways, and the latter also leaves the true cut forces (which now carry the wrench) in the workspace. The
 //! simulated [`crate::Plant`] holds a list of [`ExternalLoad`]s and applies them in every integration stage,
-//! and its [`crate::Plant::cut_forces`] include them; the controller knows nothing of them unless it is
-//! told, which is how an unknown payload is simulated.
+//! and its [`crate::Plant::cut_forces`] include them. The controller knows nothing of them unless it is
+//! told ([`crate::VdcController::add_known_load`]), which is how an unknown payload is simulated.
 //!
 //! Convention: a wrench is `[f; m]` (force, then moment about the frame's origin, or about the load's
 //! point of application), applied *by the environment to the robot*, as in [`vdc_graph::external`].
