@@ -8,12 +8,13 @@
 //! products, never as 6×6 products.
 
 use nalgebra::{Matrix3, Vector3};
-use vdc_graph::kinematics::{CompiledJoint, JointMotion};
+use vdc_graph::kinematics::{CompiledJoint, JointClass};
 use vdc_graph::spatial::{SpatialVector, Transform, angular, linear, spatial};
 
+use crate::actuator::Actuator;
 use crate::error::DynamicsError;
 use crate::inverse_dynamics::{
-    DynamicsWorkspace, check_joint_values, check_output, friction, root_acceleration,
+    DynamicsWorkspace, check_joint_values, check_output, friction, root_acceleration, specialized,
 };
 use crate::rigid_body::RigidBodyInertia;
 use crate::robot::Robot;
@@ -227,17 +228,15 @@ impl ArticulatedInertia {
 
     /// `I S`.
     #[inline(always)]
-    fn mul_subspace(&self, joint: &CompiledJoint) -> SpatialVector {
-        match joint.motion {
-            JointMotion::RevoluteAligned { axis, sign } => {
-                let top = self.b.column(axis) * sign;
-                let bottom = self.c.column(axis) * sign;
-                spatial(&top, &bottom)
-            }
-            JointMotion::Revolute { axis, .. } => spatial(&(self.b * axis), &self.c.mul(&axis)),
-            JointMotion::Prismatic { axis, .. } => {
-                spatial(&self.a.mul(&axis), &self.b.tr_mul(&axis))
-            }
+    fn mul_subspace(&self, class: JointClass, joint: &CompiledJoint) -> SpatialVector {
+        let (sign, a) = (joint.sign, &joint.axis);
+        let column = |k: usize| spatial(&(self.b.column(k) * sign), &(self.c.column(k) * sign));
+        match class {
+            JointClass::PlainX | JointClass::AlignedX => column(0),
+            JointClass::PlainY | JointClass::AlignedY => column(1),
+            JointClass::PlainZ | JointClass::AlignedZ => column(2),
+            JointClass::Revolute => spatial(&(self.b * a), &self.c.mul(a)),
+            JointClass::Prismatic => spatial(&self.a.mul(a), &self.b.tr_mul(a)),
         }
     }
 
@@ -254,20 +253,13 @@ impl ArticulatedInertia {
     /// `self += U I Uᵀ` with `U = [[R, 0], [(r×) R, R]]` the transform `x` of the child's frame; the
     /// rotation is a plain rotation about a coordinate axis when `joint` says so.
     #[inline(always)]
-    fn add_transformed(
-        &mut self,
-        child: &ArticulatedInertia,
-        x: &Transform,
-        joint: &CompiledJoint,
-    ) {
+    fn add_transformed(&mut self, child: &ArticulatedInertia, x: &Transform, class: JointClass) {
         let r = &x.rotation;
         // Rotation: A1 = R A Rᵀ, B1 = R B Rᵀ, C1 = R C Rᵀ.
-        let (a1, b1, c1) = match joint.motion {
-            JointMotion::RevoluteAligned { axis, .. } if joint.unrotated => match axis {
-                0 => child.rotated_about::<1, 2, 0>(r[(1, 1)], r[(2, 1)]),
-                1 => child.rotated_about::<2, 0, 1>(r[(2, 2)], r[(0, 2)]),
-                _ => child.rotated_about::<0, 1, 2>(r[(0, 0)], r[(1, 0)]),
-            },
+        let (a1, b1, c1) = match class {
+            JointClass::PlainX => child.rotated_about::<1, 2, 0>(r[(1, 1)], r[(2, 1)]),
+            JointClass::PlainY => child.rotated_about::<2, 0, 1>(r[(2, 2)], r[(0, 2)]),
+            JointClass::PlainZ => child.rotated_about::<0, 1, 2>(r[(0, 0)], r[(1, 0)]),
             _ => (
                 child.a.rotated(r),
                 r * child.b * r.transpose(),
@@ -362,64 +354,107 @@ pub fn forward_dynamics(
     ws.placements[0] = Transform::identity();
     ws.velocities[0] = SpatialVector::zeros();
     for (j, joint) in joints.iter().enumerate() {
-        let b = j + 1;
-        let x = joint.placement_at(q[j]);
-        let carried = joint.velocity_to_child(&x, &ws.velocities[joint.parent]);
-        let mut coriolis = SpatialVector::zeros();
-        joint.add_motion_cross(&mut coriolis, &carried, qd[j]);
-        let mut v = carried;
-        joint.add_motion(&mut v, qd[j]);
-        ws.placements[b] = x;
-        ws.velocities[b] = v;
-        ws.coriolis[b] = coriolis;
-        ws.bias[b] = inertias[b].bias_force(&v);
-        ws.articulated[b].set_rigid(&inertias[b]);
+        specialized!(
+            joint.class,
+            outward(joint, j, &inertias[j + 1], q[j], qd[j], ws)
+        );
     }
-
     // Pass 2, tips to root: articulated inertias and bias forces.
     for (j, joint) in joints.iter().enumerate().rev() {
-        let b = j + 1;
-        let actuator = &actuators[j];
-        // The parent comes before its children in the depth-first order.
-        let (before, from_b) = ws.articulated.split_at_mut(b);
-        let ia = &mut from_b[0];
-        let u = ia.mul_subspace(joint);
-        let d = joint.project(&u) + actuator.rotor_inertia;
+        let d = specialized!(
+            joint.class,
+            inward(joint, j, &actuators[j], tau[j], qd[j], ws)
+        );
         if d <= 0.0 || !d.is_finite() {
             return Err(DynamicsError::SingularInertia {
                 joint: robot.model().joints()[j].name.clone(),
             });
         }
-        let residual = tau[j] - friction(actuator, qd[j]) - joint.project(&ws.bias[b]);
-        ws.inertia_axis[b] = u;
-        ws.joint_inertia[j] = d;
-        ws.joint_residual[j] = residual;
-        let p = joint.parent;
-        if p == 0 {
-            continue; // the root is welded to the world: nothing accumulates on it.
-        }
-        let d_inv = 1.0 / d;
-        let u_over_d = u * d_inv;
-        ia.reduce(&u, &u_over_d);
-        let reduced_bias = ws.bias[b] + ia.mul(&ws.coriolis[b]) + u_over_d * residual;
-        let x = &ws.placements[b];
-        ws.bias[p] += joint.force_to_parent(x, &reduced_bias);
-        before[p].add_transformed(ia, x, joint);
     }
-
     // Pass 3, root to tips: accelerations.
     ws.accelerations[0] = root_acceleration(robot);
     for (j, joint) in joints.iter().enumerate() {
-        let b = j + 1;
-        let a = joint.velocity_to_child(&ws.placements[b], &ws.accelerations[joint.parent])
-            + ws.coriolis[b];
-        let acc = (ws.joint_residual[j] - ws.inertia_axis[b].dot(&a)) / ws.joint_inertia[j];
-        qdd[j] = acc;
-        let mut a = a;
-        joint.add_motion(&mut a, acc);
-        ws.accelerations[b] = a;
+        qdd[j] = specialized!(joint.class, accelerate(joint, j, ws));
     }
     Ok(())
+}
+
+/// Pass 1 for joint `j` of class `C`.
+#[inline(always)]
+fn outward<const C: u8>(
+    joint: &CompiledJoint,
+    j: usize,
+    inertia: &RigidBodyInertia,
+    q: f64,
+    qd: f64,
+    ws: &mut DynamicsWorkspace,
+) {
+    let class = JointClass::from_code(C);
+    let b = j + 1;
+    let x = joint.placement_as(class, q);
+    let carried = joint.velocity_to_child_as(class, &x, &ws.velocities[joint.parent]);
+    let mut coriolis = SpatialVector::zeros();
+    joint.add_motion_cross_as(class, &mut coriolis, &carried, qd);
+    let mut v = carried;
+    joint.add_motion_as(class, &mut v, qd);
+    ws.placements[b] = x;
+    ws.velocities[b] = v;
+    ws.coriolis[b] = coriolis;
+    ws.bias[b] = inertia.bias_force(&v);
+    ws.articulated[b].set_rigid(inertia);
+}
+
+/// Pass 2 for joint `j` of class `C`; returns the joint's articulated inertia about its axis, which the
+/// caller checks (a singular one leaves the parent untouched).
+#[inline(always)]
+fn inward<const C: u8>(
+    joint: &CompiledJoint,
+    j: usize,
+    actuator: &Actuator,
+    tau: f64,
+    qd: f64,
+    ws: &mut DynamicsWorkspace,
+) -> f64 {
+    let class = JointClass::from_code(C);
+    let b = j + 1;
+    // The parent comes before its children in the depth-first order.
+    let (before, from_b) = ws.articulated.split_at_mut(b);
+    let ia = &mut from_b[0];
+    let u = ia.mul_subspace(class, joint);
+    let d = joint.project_as(class, &u) + actuator.rotor_inertia;
+    if d <= 0.0 || !d.is_finite() {
+        return d;
+    }
+    let residual = tau - friction(actuator, qd) - joint.project_as(class, &ws.bias[b]);
+    ws.inertia_axis[b] = u;
+    ws.joint_inertia[j] = d;
+    ws.joint_residual[j] = residual;
+    let p = joint.parent;
+    if p == 0 {
+        return d; // the root is welded to the world: nothing accumulates on it.
+    }
+    let d_inv = 1.0 / d;
+    let u_over_d = u * d_inv;
+    ia.reduce(&u, &u_over_d);
+    let reduced_bias = ws.bias[b] + ia.mul(&ws.coriolis[b]) + u_over_d * residual;
+    let x = &ws.placements[b];
+    ws.bias[p] += joint.force_to_parent_as(class, x, &reduced_bias);
+    before[p].add_transformed(ia, x, class);
+    d
+}
+
+/// Pass 3 for joint `j` of class `C`; returns its acceleration.
+#[inline(always)]
+fn accelerate<const C: u8>(joint: &CompiledJoint, j: usize, ws: &mut DynamicsWorkspace) -> f64 {
+    let class = JointClass::from_code(C);
+    let b = j + 1;
+    let mut a =
+        joint.velocity_to_child_as(class, &ws.placements[b], &ws.accelerations[joint.parent])
+            + ws.coriolis[b];
+    let acc = (ws.joint_residual[j] - ws.inertia_axis[b].dot(&a)) / ws.joint_inertia[j];
+    joint.add_motion_as(class, &mut a, acc);
+    ws.accelerations[b] = a;
+    acc
 }
 
 #[cfg(test)]
@@ -428,6 +463,7 @@ mod tests {
     use approx::assert_relative_eq;
     use nalgebra::{Matrix6, Rotation3};
     use vdc_graph::Inertial;
+    use vdc_graph::kinematics::JointMotion;
 
     fn matrix(i: &ArticulatedInertia) -> Matrix6<f64> {
         let mut m = Matrix6::zeros();
@@ -471,18 +507,9 @@ mod tests {
             Vector3::new(0.3, -0.2, 0.5),
         );
         let u = t.u_matrix();
-        let general = CompiledJoint {
-            parent: 0,
-            placement: Transform::identity(),
-            motion: JointMotion::Prismatic {
-                axis: Vector3::x(),
-                direction: Vector3::x(),
-            },
-            unrotated: false,
-        };
         let mut parent = sample();
         let before = matrix(&parent);
-        parent.add_transformed(&i, &t, &general);
+        parent.add_transformed(&i, &t, JointClass::Revolute);
         assert_relative_eq!(
             matrix(&parent),
             before + u * matrix(&i) * u.transpose(),
@@ -495,12 +522,15 @@ mod tests {
                 placement: Transform::translation(Vector3::new(0.3, -0.2, 0.5)),
                 motion: JointMotion::RevoluteAligned { axis, sign: -1.0 },
                 unrotated: true,
+                class: JointClass::from_code(axis as u8),
+                sign: -1.0,
+                axis: -Vector3::ith(axis, 1.0),
             };
             let x = joint.placement_at(0.7);
             let u = x.u_matrix();
             let mut parent = sample();
             let before = matrix(&parent);
-            parent.add_transformed(&i, &x, &joint);
+            parent.add_transformed(&i, &x, joint.class);
             assert_relative_eq!(
                 matrix(&parent),
                 before + u * matrix(&i) * u.transpose(),

@@ -12,6 +12,25 @@ use crate::error::DynamicsError;
 use crate::forward_dynamics::ArticulatedInertia;
 use crate::robot::Robot;
 
+/// `specialized!(class, f(args...))` calls `f::<C>(args...)` with `C` the code of the joint class
+/// `class`: each loop body is compiled once per [`JointClass`](vdc_graph::kinematics::JointClass), with
+/// every joint operation inside it fixed at compile time.
+macro_rules! specialized {
+    ($class:expr, $f:ident($($arg:expr),* $(,)?)) => {
+        match $class {
+            vdc_graph::kinematics::JointClass::PlainX => $f::<0>($($arg),*),
+            vdc_graph::kinematics::JointClass::PlainY => $f::<1>($($arg),*),
+            vdc_graph::kinematics::JointClass::PlainZ => $f::<2>($($arg),*),
+            vdc_graph::kinematics::JointClass::AlignedX => $f::<3>($($arg),*),
+            vdc_graph::kinematics::JointClass::AlignedY => $f::<4>($($arg),*),
+            vdc_graph::kinematics::JointClass::AlignedZ => $f::<5>($($arg),*),
+            vdc_graph::kinematics::JointClass::Revolute => $f::<6>($($arg),*),
+            vdc_graph::kinematics::JointClass::Prismatic => $f::<7>($($arg),*),
+        }
+    };
+}
+pub(crate) use specialized;
+
 /// Preallocated buffers for inverse and forward dynamics (Pinocchio's `Data`): per body placements,
 /// velocities, accelerations and cut forces, and the articulated-body quantities of forward dynamics.
 #[derive(Debug, Clone)]

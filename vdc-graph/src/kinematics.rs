@@ -44,9 +44,56 @@ pub enum JointMotion {
     },
 }
 
+/// The joint forms the numeric passes specialize their loop bodies for; [`JointClass::code`] is the
+/// constant a generic loop body takes, so that every joint operation inside it is fixed at compile time.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[repr(u8)]
+pub enum JointClass {
+    /// Revolute about x in a frame without constant rotation (`P = I`): a plain rotation about x.
+    PlainX = 0,
+    /// Revolute about y with `P = I`.
+    PlainY = 1,
+    /// Revolute about z with `P = I`.
+    PlainZ = 2,
+    /// Revolute about the x axis of a rotated joint frame.
+    AlignedX = 3,
+    /// Revolute about the y axis of a rotated joint frame.
+    AlignedY = 4,
+    /// Revolute about the z axis of a rotated joint frame.
+    AlignedZ = 5,
+    /// Revolute about a general axis.
+    Revolute = 6,
+    /// Prismatic along any axis.
+    Prismatic = 7,
+}
+
+impl JointClass {
+    /// The class's code (0–7).
+    pub const fn code(self) -> u8 {
+        self as u8
+    }
+
+    /// The class of a code (codes above 7 read as prismatic).
+    #[inline(always)]
+    pub const fn from_code(code: u8) -> JointClass {
+        match code {
+            0 => JointClass::PlainX,
+            1 => JointClass::PlainY,
+            2 => JointClass::PlainZ,
+            3 => JointClass::AlignedX,
+            4 => JointClass::AlignedY,
+            5 => JointClass::AlignedZ,
+            6 => JointClass::Revolute,
+            _ => JointClass::Prismatic,
+        }
+    }
+}
+
 /// One movable joint in the form the numeric passes use: parent body, constant placement, motion.
 ///
-/// Joint `j` drives body `j + 1`, so only the parent is stored.
+/// Joint `j` drives body `j + 1`, so only the parent is stored. Every operation comes in two forms: one
+/// that matches the joint's own [`CompiledJoint::class`], and one (`*_as`) that takes the class as an
+/// argument, for loop bodies compiled once per class.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CompiledJoint {
     /// The parent body.
@@ -58,6 +105,25 @@ pub struct CompiledJoint {
     /// True when the constant placement has no rotation (`P = I`), so that a revolute joint about a
     /// coordinate axis turns its body frame by a plain coordinate rotation.
     pub unrotated: bool,
+    /// The specialized form.
+    pub class: JointClass,
+    /// ±1: the direction of an axis-aligned revolute joint's axis (1 for the other classes).
+    pub sign: f64,
+    /// The unit axis `a` in the joint frame (`S = [0; a]` revolute, `[a; 0]` prismatic).
+    pub axis: Vector3<f64>,
+}
+
+/// `(sin_term, versine_term)` of a general revolute joint, `P (a×)` and `P (a×)²` (zero otherwise).
+#[inline(always)]
+fn rodrigues_terms(motion: &JointMotion) -> (Matrix3<f64>, Matrix3<f64>) {
+    match motion {
+        JointMotion::Revolute {
+            sin_term,
+            versine_term,
+            ..
+        } => (*sin_term, *versine_term),
+        _ => (Matrix3::zeros(), Matrix3::zeros()),
+    }
 }
 
 impl CompiledJoint {
@@ -65,60 +131,91 @@ impl CompiledJoint {
     pub fn new(joint: &Joint) -> CompiledJoint {
         let a = joint.axis;
         let p = joint.placement.rotation;
+        let unrotated = p == Matrix3::identity();
         let aligned = (0..3).find(|&k| (0..3).all(|i| i == k || a[i] == 0.0) && a[k].abs() == 1.0);
-        let motion = match (joint.kind, aligned) {
-            (JointKind::Prismatic, _) => JointMotion::Prismatic {
-                axis: a,
-                direction: p * a,
-            },
-            (_, Some(k)) => JointMotion::RevoluteAligned {
-                axis: k,
-                sign: a[k],
-            },
+        let (motion, class, sign) = match (joint.kind, aligned) {
+            (JointKind::Prismatic, _) => (
+                JointMotion::Prismatic {
+                    axis: a,
+                    direction: p * a,
+                },
+                JointClass::Prismatic,
+                1.0,
+            ),
+            (_, Some(k)) => (
+                JointMotion::RevoluteAligned {
+                    axis: k,
+                    sign: a[k],
+                },
+                JointClass::from_code(k as u8 + if unrotated { 0 } else { 3 }),
+                a[k],
+            ),
             (_, None) => {
                 let k = crate::spatial::skew(&a);
-                JointMotion::Revolute {
-                    axis: a,
-                    sin_term: p * k,
-                    versine_term: p * k * k,
-                }
+                (
+                    JointMotion::Revolute {
+                        axis: a,
+                        sin_term: p * k,
+                        versine_term: p * k * k,
+                    },
+                    JointClass::Revolute,
+                    1.0,
+                )
             }
         };
         CompiledJoint {
             parent: joint.parent_body,
             placement: joint.placement,
             motion,
-            unrotated: p == Matrix3::identity(),
+            unrotated,
+            class,
+            sign,
+            axis: a,
         }
     }
 
     /// `^{B_p}T_{B}(q)`: placement of the driven body's frame in its parent body's frame.
     #[inline(always)]
     pub fn placement_at(&self, q: f64) -> Transform {
+        self.placement_as(self.class, q)
+    }
+
+    /// [`CompiledJoint::placement_at`] for a joint of class `class`.
+    #[inline(always)]
+    pub fn placement_as(&self, class: JointClass, q: f64) -> Transform {
         let p = &self.placement;
-        match self.motion {
-            JointMotion::RevoluteAligned { axis, sign } => {
-                let (s, c) = sin_cos(sign * q);
-                let rotation = match axis {
-                    0 => rotate_columns::<1, 2>(&p.rotation, s, c),
-                    1 => rotate_columns::<2, 0>(&p.rotation, s, c),
+        let t = p.translation;
+        match class {
+            JointClass::PlainX | JointClass::PlainY | JointClass::PlainZ => {
+                let (s, c) = sin_cos(self.sign * q);
+                let one = Matrix3::identity();
+                let rotation = match class {
+                    JointClass::PlainX => rotate_columns::<1, 2>(&one, s, c),
+                    JointClass::PlainY => rotate_columns::<2, 0>(&one, s, c),
+                    _ => rotate_columns::<0, 1>(&one, s, c),
+                };
+                Transform::new(rotation, t)
+            }
+            JointClass::AlignedX | JointClass::AlignedY | JointClass::AlignedZ => {
+                let (s, c) = sin_cos(self.sign * q);
+                let rotation = match class {
+                    JointClass::AlignedX => rotate_columns::<1, 2>(&p.rotation, s, c),
+                    JointClass::AlignedY => rotate_columns::<2, 0>(&p.rotation, s, c),
                     _ => rotate_columns::<0, 1>(&p.rotation, s, c),
                 };
-                Transform::new(rotation, p.translation)
+                Transform::new(rotation, t)
             }
-            JointMotion::Revolute {
-                sin_term,
-                versine_term,
-                ..
-            } => {
+            JointClass::Revolute => {
+                let (sin_term, versine_term) = rodrigues_terms(&self.motion);
                 let (s, c) = sin_cos(q);
-                Transform::new(
-                    p.rotation + sin_term * s + versine_term * (1.0 - c),
-                    p.translation,
-                )
+                Transform::new(p.rotation + sin_term * s + versine_term * (1.0 - c), t)
             }
-            JointMotion::Prismatic { direction, .. } => {
-                Transform::new(p.rotation, p.translation + direction * q)
+            JointClass::Prismatic => {
+                let direction = match self.motion {
+                    JointMotion::Prismatic { direction, .. } => direction,
+                    _ => p.rotation * self.axis,
+                };
+                Transform::new(p.rotation, t + direction * q)
             }
         }
     }
@@ -127,59 +224,73 @@ impl CompiledJoint {
     /// with a plain coordinate rotation when the joint allows it.
     #[inline(always)]
     pub fn velocity_to_child(&self, x: &Transform, v: &SpatialVector) -> SpatialVector {
-        match self.motion {
-            JointMotion::RevoluteAligned { axis, .. } if self.unrotated => {
-                let w = Vector3::new(v[3], v[4], v[5]);
-                let lin = Vector3::new(v[0], v[1], v[2]) + w.cross(&x.translation);
-                let r = &x.rotation;
-                let (l, a) = match axis {
-                    0 => (
-                        rotate_back::<1, 2>(r[(1, 1)], r[(2, 1)], &lin),
-                        rotate_back::<1, 2>(r[(1, 1)], r[(2, 1)], &w),
-                    ),
-                    1 => (
-                        rotate_back::<2, 0>(r[(2, 2)], r[(0, 2)], &lin),
-                        rotate_back::<2, 0>(r[(2, 2)], r[(0, 2)], &w),
-                    ),
-                    _ => (
-                        rotate_back::<0, 1>(r[(0, 0)], r[(1, 0)], &lin),
-                        rotate_back::<0, 1>(r[(0, 0)], r[(1, 0)], &w),
-                    ),
-                };
-                SpatialVector::new(l.x, l.y, l.z, a.x, a.y, a.z)
-            }
-            _ => x.velocity_to_child(v),
-        }
+        self.velocity_to_child_as(self.class, x, v)
+    }
+
+    /// [`CompiledJoint::velocity_to_child`] for a joint of class `class`.
+    #[inline(always)]
+    pub fn velocity_to_child_as(
+        &self,
+        class: JointClass,
+        x: &Transform,
+        v: &SpatialVector,
+    ) -> SpatialVector {
+        let w = Vector3::new(v[3], v[4], v[5]);
+        let lin = Vector3::new(v[0], v[1], v[2]) + w.cross(&x.translation);
+        let r = &x.rotation;
+        let (l, a) = match class {
+            JointClass::PlainX => (
+                rotate_back::<1, 2>(r[(1, 1)], r[(2, 1)], &lin),
+                rotate_back::<1, 2>(r[(1, 1)], r[(2, 1)], &w),
+            ),
+            JointClass::PlainY => (
+                rotate_back::<2, 0>(r[(2, 2)], r[(0, 2)], &lin),
+                rotate_back::<2, 0>(r[(2, 2)], r[(0, 2)], &w),
+            ),
+            JointClass::PlainZ => (
+                rotate_back::<0, 1>(r[(0, 0)], r[(1, 0)], &lin),
+                rotate_back::<0, 1>(r[(0, 0)], r[(1, 0)], &w),
+            ),
+            _ => (r.tr_mul(&lin), r.tr_mul(&w)),
+        };
+        SpatialVector::new(l.x, l.y, l.z, a.x, a.y, a.z)
     }
 
     /// `^{B_p}F = ^{B_p}U_{B} ^{B}F` for this joint's placement `x`, with a plain coordinate rotation when
     /// the joint allows it.
     #[inline(always)]
     pub fn force_to_parent(&self, x: &Transform, f: &SpatialVector) -> SpatialVector {
-        match self.motion {
-            JointMotion::RevoluteAligned { axis, .. } if self.unrotated => {
-                let force = Vector3::new(f[0], f[1], f[2]);
-                let moment = Vector3::new(f[3], f[4], f[5]);
-                let r = &x.rotation;
-                let (fo, mo) = match axis {
-                    0 => (
-                        rotate::<1, 2>(r[(1, 1)], r[(2, 1)], &force),
-                        rotate::<1, 2>(r[(1, 1)], r[(2, 1)], &moment),
-                    ),
-                    1 => (
-                        rotate::<2, 0>(r[(2, 2)], r[(0, 2)], &force),
-                        rotate::<2, 0>(r[(2, 2)], r[(0, 2)], &moment),
-                    ),
-                    _ => (
-                        rotate::<0, 1>(r[(0, 0)], r[(1, 0)], &force),
-                        rotate::<0, 1>(r[(0, 0)], r[(1, 0)], &moment),
-                    ),
-                };
-                let m = mo + x.translation.cross(&fo);
-                SpatialVector::new(fo.x, fo.y, fo.z, m.x, m.y, m.z)
-            }
-            _ => x.force_to_parent(f),
-        }
+        self.force_to_parent_as(self.class, x, f)
+    }
+
+    /// [`CompiledJoint::force_to_parent`] for a joint of class `class`.
+    #[inline(always)]
+    pub fn force_to_parent_as(
+        &self,
+        class: JointClass,
+        x: &Transform,
+        f: &SpatialVector,
+    ) -> SpatialVector {
+        let force = Vector3::new(f[0], f[1], f[2]);
+        let moment = Vector3::new(f[3], f[4], f[5]);
+        let r = &x.rotation;
+        let (fo, mo) = match class {
+            JointClass::PlainX => (
+                rotate::<1, 2>(r[(1, 1)], r[(2, 1)], &force),
+                rotate::<1, 2>(r[(1, 1)], r[(2, 1)], &moment),
+            ),
+            JointClass::PlainY => (
+                rotate::<2, 0>(r[(2, 2)], r[(0, 2)], &force),
+                rotate::<2, 0>(r[(2, 2)], r[(0, 2)], &moment),
+            ),
+            JointClass::PlainZ => (
+                rotate::<0, 1>(r[(0, 0)], r[(1, 0)], &force),
+                rotate::<0, 1>(r[(0, 0)], r[(1, 0)], &moment),
+            ),
+            _ => (r * force, r * moment),
+        };
+        let m = mo + x.translation.cross(&fo);
+        SpatialVector::new(fo.x, fo.y, fo.z, m.x, m.y, m.z)
     }
 
     /// The motion subspace `S` (in {B}).
@@ -193,35 +304,45 @@ impl CompiledJoint {
     /// `Sᵀ x`: the joint's share of a force (its effort), or of any spatial vector.
     #[inline(always)]
     pub fn project(&self, x: &SpatialVector) -> f64 {
-        match self.motion {
-            JointMotion::RevoluteAligned { axis, sign } => match axis {
-                0 => sign * x[3],
-                1 => sign * x[4],
-                _ => sign * x[5],
-            },
-            JointMotion::Revolute { axis, .. } => axis.x * x[3] + axis.y * x[4] + axis.z * x[5],
-            JointMotion::Prismatic { axis, .. } => axis.x * x[0] + axis.y * x[1] + axis.z * x[2],
+        self.project_as(self.class, x)
+    }
+
+    /// [`CompiledJoint::project`] for a joint of class `class`.
+    #[inline(always)]
+    pub fn project_as(&self, class: JointClass, x: &SpatialVector) -> f64 {
+        let a = &self.axis;
+        match class {
+            JointClass::PlainX | JointClass::AlignedX => self.sign * x[3],
+            JointClass::PlainY | JointClass::AlignedY => self.sign * x[4],
+            JointClass::PlainZ | JointClass::AlignedZ => self.sign * x[5],
+            JointClass::Revolute => a.x * x[3] + a.y * x[4] + a.z * x[5],
+            JointClass::Prismatic => a.x * x[0] + a.y * x[1] + a.z * x[2],
         }
     }
 
     /// `x += S · rate`.
     #[inline(always)]
     pub fn add_motion(&self, x: &mut SpatialVector, rate: f64) {
-        match self.motion {
-            JointMotion::RevoluteAligned { axis, sign } => match axis {
-                0 => x[3] += sign * rate,
-                1 => x[4] += sign * rate,
-                _ => x[5] += sign * rate,
-            },
-            JointMotion::Revolute { axis, .. } => {
-                x[3] += axis.x * rate;
-                x[4] += axis.y * rate;
-                x[5] += axis.z * rate;
+        self.add_motion_as(self.class, x, rate)
+    }
+
+    /// [`CompiledJoint::add_motion`] for a joint of class `class`.
+    #[inline(always)]
+    pub fn add_motion_as(&self, class: JointClass, x: &mut SpatialVector, rate: f64) {
+        let a = &self.axis;
+        match class {
+            JointClass::PlainX | JointClass::AlignedX => x[3] += self.sign * rate,
+            JointClass::PlainY | JointClass::AlignedY => x[4] += self.sign * rate,
+            JointClass::PlainZ | JointClass::AlignedZ => x[5] += self.sign * rate,
+            JointClass::Revolute => {
+                x[3] += a.x * rate;
+                x[4] += a.y * rate;
+                x[5] += a.z * rate;
             }
-            JointMotion::Prismatic { axis, .. } => {
-                x[0] += axis.x * rate;
-                x[1] += axis.y * rate;
-                x[2] += axis.z * rate;
+            JointClass::Prismatic => {
+                x[0] += a.x * rate;
+                x[1] += a.y * rate;
+                x[2] += a.z * rate;
             }
         }
     }
@@ -229,14 +350,30 @@ impl CompiledJoint {
     /// `x += v ×_m (S · rate)`: the velocity-product term of an acceleration.
     #[inline(always)]
     pub fn add_motion_cross(&self, x: &mut SpatialVector, v: &SpatialVector, rate: f64) {
-        match self.motion {
-            JointMotion::RevoluteAligned { axis, sign } => match axis {
-                0 => add_cross_aligned::<1, 2>(x, v, sign * rate),
-                1 => add_cross_aligned::<2, 0>(x, v, sign * rate),
-                _ => add_cross_aligned::<0, 1>(x, v, sign * rate),
-            },
-            JointMotion::Revolute { axis, .. } => {
-                let eta = axis * rate;
+        self.add_motion_cross_as(self.class, x, v, rate)
+    }
+
+    /// [`CompiledJoint::add_motion_cross`] for a joint of class `class`.
+    #[inline(always)]
+    pub fn add_motion_cross_as(
+        &self,
+        class: JointClass,
+        x: &mut SpatialVector,
+        v: &SpatialVector,
+        rate: f64,
+    ) {
+        match class {
+            JointClass::PlainX | JointClass::AlignedX => {
+                add_cross_aligned::<1, 2>(x, v, self.sign * rate)
+            }
+            JointClass::PlainY | JointClass::AlignedY => {
+                add_cross_aligned::<2, 0>(x, v, self.sign * rate)
+            }
+            JointClass::PlainZ | JointClass::AlignedZ => {
+                add_cross_aligned::<0, 1>(x, v, self.sign * rate)
+            }
+            JointClass::Revolute => {
+                let eta = self.axis * rate;
                 let lin = Vector3::new(v[0], v[1], v[2]).cross(&eta);
                 let ang = Vector3::new(v[3], v[4], v[5]).cross(&eta);
                 x[0] += lin.x;
@@ -246,9 +383,9 @@ impl CompiledJoint {
                 x[4] += ang.y;
                 x[5] += ang.z;
             }
-            JointMotion::Prismatic { axis, .. } => {
+            JointClass::Prismatic => {
                 // [v; ω] ×_m [a r; 0] = [ω × a r; 0].
-                let lin = Vector3::new(v[3], v[4], v[5]).cross(&(axis * rate));
+                let lin = Vector3::new(v[3], v[4], v[5]).cross(&(self.axis * rate));
                 x[0] += lin.x;
                 x[1] += lin.y;
                 x[2] += lin.z;
@@ -525,6 +662,17 @@ mod tests {
             kinds,
             ["01", "11", "21", "2-1", "1-1", "r", "p", "01", "21"]
         );
+        let classes: Vec<_> = m.compiled_joints().iter().map(|c| c.class).collect();
+        use JointClass::*;
+        assert_eq!(
+            classes,
+            [
+                AlignedX, AlignedY, AlignedZ, AlignedZ, PlainY, Revolute, Prismatic, PlainX, PlainZ
+            ]
+        );
+        for class in classes {
+            assert_eq!(JointClass::from_code(class.code()), class);
+        }
         let unrotated: Vec<_> = m.compiled_joints().iter().map(|c| c.unrotated).collect();
         assert_eq!(
             unrotated,
