@@ -11,13 +11,14 @@
 //! All buffers live in the controller; a step allocates nothing.
 
 use nalgebra::Vector3;
+use vdc_graph::kinematics::{CompiledJoint, JointClass};
 use vdc_graph::spatial::{SpatialVector, Transform, angular, spatial};
 
 use crate::actuator::coulomb_shape;
 use crate::adaptation::{BoundRule, ProjectedEstimates};
 use crate::error::DynamicsError;
 use crate::external::{ExternalLoad, ExternalWrenches};
-use crate::inverse_dynamics::{all_finite, check_joint_values};
+use crate::inverse_dynamics::{all_finite, check_joint_values, specialized};
 use crate::rigid_body::{
     PHYSICAL_PARAMETERS, ZHU_PARAMETERS, physical_force_and_signal, zhu_force_and_signal,
 };
@@ -387,45 +388,20 @@ impl VdcController {
         snap.velocities_r[0] = SpatialVector::zeros();
         snap.accelerations_r[0] = root_acceleration;
         snap.forces_r[0] = SpatialVector::zeros();
+        let parameterization = self.settings.parameterization;
         for (j, joint) in joints.iter().enumerate() {
-            let b = j + 1;
-            let parent = joint.parent;
-            let x = joint.placement_at(q[j]);
-            let mut v = joint.velocity_to_child(&x, &snap.velocities[parent]);
-            joint.add_motion(&mut v, qd[j]);
-            let carried = joint.velocity_to_child(&x, &snap.velocities_r[parent]);
-            let mut acceleration = joint.velocity_to_child(&x, &snap.accelerations_r[parent]);
-            joint.add_motion(&mut acceleration, snap.qdd_r[j]);
-            joint.add_motion_cross(&mut acceleration, &carried, qd[j]);
-            let mut vr = carried;
-            joint.add_motion(&mut vr, snap.qd_r[j]);
-
-            let error = vr - v;
-            let k = &self.settings.gains[j].k_body;
-            let damping = SpatialVector::new(
-                k[0] * error[0],
-                k[1] * error[1],
-                k[2] * error[2],
-                k[3] * error[3],
-                k[4] * error[4],
-                k[5] * error[5],
-            );
             let offset = j * p;
-            let estimate = &theta[offset..offset + p];
-            let s = &mut self.s[offset..offset + p];
-            let model_force = match self.settings.parameterization {
-                Parameterization::Zhu13 => {
-                    zhu_force_and_signal(&angular(&v), &vr, &acceleration, estimate, &error, s)
-                }
-                Parameterization::Physical10 => {
-                    physical_force_and_signal(&v, &vr, &acceleration, estimate, &error, s)
-                }
+            let body = BodyStep {
+                q: q[j],
+                qd: qd[j],
+                k_body: &self.settings.gains[j].k_body,
+                parameterization,
+                estimate: &theta[offset..offset + p],
             };
-            snap.placements[b] = x;
-            snap.velocities[b] = v;
-            snap.velocities_r[b] = vr;
-            snap.accelerations_r[b] = acceleration;
-            snap.forces_r[b] = model_force + damping;
+            specialized!(
+                joint.class,
+                required_motion(joint, j, body, snap, &mut self.s[offset..offset + p])
+            );
         }
         // Known external wrenches (a measured contact force, a payload the controller is told about): the
         // environment is a driven subsystem at a cut of the body, and the driven cut of the body has to
@@ -439,11 +415,7 @@ impl VdcController {
         }
         // Backward pass: required cut forces F_r and the joints' share τ_ar = Sᵀ F_r.
         for (j, joint) in joints.iter().enumerate().rev() {
-            let b = j + 1;
-            let f = snap.forces_r[b];
-            snap.tau_ar[j] = joint.project(&f);
-            let carried = joint.force_to_parent(&snap.placements[b], &f);
-            snap.forces_r[joint.parent] += carried;
+            snap.tau_ar[j] = specialized!(joint.class, required_force_inward(joint, j, snap));
         }
 
         // Joint (actuator) control and its adaptation signal.
@@ -524,6 +496,79 @@ impl VdcController {
     pub fn known_loads(&self) -> &[ExternalLoad] {
         &self.known_loads
     }
+}
+
+/// What one body's step needs besides the snapshot: its joint's measurement, its gains and estimates.
+struct BodyStep<'a> {
+    q: f64,
+    qd: f64,
+    k_body: &'a [f64; 6],
+    parameterization: Parameterization,
+    estimate: &'a [f64],
+}
+
+/// The forward pass for joint `j` of class `C`: placement, measured `V`, required `V_r` and `d/dt V_r`,
+/// and the body's required net force `F*_r = Y θ̂ + K (V_r - V)` with its signal `s = Yᵀ (V_r - V)`.
+#[inline(always)]
+fn required_motion<const C: u8>(
+    joint: &CompiledJoint,
+    j: usize,
+    body: BodyStep<'_>,
+    snap: &mut ControlSnapshot,
+    s: &mut [f64],
+) {
+    let class = JointClass::from_code(C);
+    let b = j + 1;
+    let parent = joint.parent;
+    let x = joint.placement_as(class, body.q);
+    let mut v = joint.velocity_to_child_as(class, &x, &snap.velocities[parent]);
+    joint.add_motion_as(class, &mut v, body.qd);
+    let carried = joint.velocity_to_child_as(class, &x, &snap.velocities_r[parent]);
+    let mut acceleration = joint.velocity_to_child_as(class, &x, &snap.accelerations_r[parent]);
+    joint.add_motion_as(class, &mut acceleration, snap.qdd_r[j]);
+    joint.add_motion_cross_as(class, &mut acceleration, &carried, body.qd);
+    let mut vr = carried;
+    joint.add_motion_as(class, &mut vr, snap.qd_r[j]);
+
+    let error = vr - v;
+    let k = body.k_body;
+    let damping = SpatialVector::new(
+        k[0] * error[0],
+        k[1] * error[1],
+        k[2] * error[2],
+        k[3] * error[3],
+        k[4] * error[4],
+        k[5] * error[5],
+    );
+    let model_force = match body.parameterization {
+        Parameterization::Zhu13 => {
+            zhu_force_and_signal(&angular(&v), &vr, &acceleration, body.estimate, &error, s)
+        }
+        Parameterization::Physical10 => {
+            physical_force_and_signal(&v, &vr, &acceleration, body.estimate, &error, s)
+        }
+    };
+    snap.placements[b] = x;
+    snap.velocities[b] = v;
+    snap.velocities_r[b] = vr;
+    snap.accelerations_r[b] = acceleration;
+    snap.forces_r[b] = model_force + damping;
+}
+
+/// The backward pass for joint `j` of class `C`: carries the required cut force to the parent and
+/// returns the joint's share `τ_ar = Sᵀ F_r`.
+#[inline(always)]
+fn required_force_inward<const C: u8>(
+    joint: &CompiledJoint,
+    j: usize,
+    snap: &mut ControlSnapshot,
+) -> f64 {
+    let class = JointClass::from_code(C);
+    let b = j + 1;
+    let f = snap.forces_r[b];
+    let carried = joint.force_to_parent_as(class, &snap.placements[b], &f);
+    snap.forces_r[joint.parent] += carried;
+    joint.project_as(class, &f)
 }
 
 /// Absolute half-widths for parameters whose nominal value is (nearly) zero, per unit group: mass (kg),

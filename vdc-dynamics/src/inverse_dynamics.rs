@@ -5,11 +5,13 @@
 //! it is checked against an independent implementation.
 
 use nalgebra::DMatrix;
+use vdc_graph::kinematics::{CompiledJoint, JointClass};
 use vdc_graph::spatial::{SpatialVector, Transform, spatial};
 
 use crate::actuator::Actuator;
 use crate::error::DynamicsError;
 use crate::forward_dynamics::ArticulatedInertia;
+use crate::rigid_body::RigidBodyInertia;
 use crate::robot::Robot;
 
 /// `specialized!(class, f(args...))` calls `f::<C>(args...)` with `C` the code of the joint class
@@ -185,29 +187,62 @@ pub fn inverse_dynamics(
     ws.accelerations[0] = root;
     ws.forces[0] = inertias[0].newton_euler(&SpatialVector::zeros(), &root);
     for (j, joint) in joints.iter().enumerate() {
-        let b = j + 1;
-        let x = joint.placement_at(q[j]);
-        let carried = joint.velocity_to_child(&x, &ws.velocities[joint.parent]);
-        let mut a = joint.velocity_to_child(&x, &ws.accelerations[joint.parent]);
-        joint.add_motion(&mut a, qdd[j]);
-        joint.add_motion_cross(&mut a, &carried, qd[j]);
-        let mut v = carried;
-        joint.add_motion(&mut v, qd[j]);
-        ws.forces[b] = inertias[b].newton_euler(&v, &a);
-        ws.placements[b] = x;
-        ws.velocities[b] = v;
-        ws.accelerations[b] = a;
+        specialized!(
+            joint.class,
+            newton_euler_outward(joint, j, &inertias[j + 1], q[j], qd[j], qdd[j], ws)
+        );
     }
     let actuators = robot.actuators();
     for (j, joint) in joints.iter().enumerate().rev() {
-        let b = j + 1;
-        let f = ws.forces[b];
         let actuator = &actuators[j];
-        tau[j] = joint.project(&f) + actuator.rotor_inertia * qdd[j] + friction(actuator, qd[j]);
-        let carried = joint.force_to_parent(&ws.placements[b], &f);
-        ws.forces[joint.parent] += carried;
+        tau[j] = specialized!(joint.class, newton_euler_inward(joint, j, ws))
+            + actuator.rotor_inertia * qdd[j]
+            + friction(actuator, qd[j]);
     }
     Ok(())
+}
+
+/// The forward pass of inverse dynamics for joint `j` of class `C`: placement, velocity, acceleration and
+/// net force of its body.
+#[inline(always)]
+fn newton_euler_outward<const C: u8>(
+    joint: &CompiledJoint,
+    j: usize,
+    inertia: &RigidBodyInertia,
+    q: f64,
+    qd: f64,
+    qdd: f64,
+    ws: &mut DynamicsWorkspace,
+) {
+    let class = JointClass::from_code(C);
+    let b = j + 1;
+    let x = joint.placement_as(class, q);
+    let carried = joint.velocity_to_child_as(class, &x, &ws.velocities[joint.parent]);
+    let mut a = joint.velocity_to_child_as(class, &x, &ws.accelerations[joint.parent]);
+    joint.add_motion_as(class, &mut a, qdd);
+    joint.add_motion_cross_as(class, &mut a, &carried, qd);
+    let mut v = carried;
+    joint.add_motion_as(class, &mut v, qd);
+    ws.forces[b] = inertia.newton_euler(&v, &a);
+    ws.placements[b] = x;
+    ws.velocities[b] = v;
+    ws.accelerations[b] = a;
+}
+
+/// The backward pass for joint `j` of class `C`: carries the cut force to the parent and returns the
+/// joint's share `Sᵀ F`.
+#[inline(always)]
+fn newton_euler_inward<const C: u8>(
+    joint: &CompiledJoint,
+    j: usize,
+    ws: &mut DynamicsWorkspace,
+) -> f64 {
+    let class = JointClass::from_code(C);
+    let b = j + 1;
+    let f = ws.forces[b];
+    let carried = joint.force_to_parent_as(class, &ws.placements[b], &f);
+    ws.forces[joint.parent] += carried;
+    joint.project_as(class, &f)
 }
 
 pub(crate) fn check_output(
