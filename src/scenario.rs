@@ -72,10 +72,10 @@ impl BodyGain {
     fn for_body(&self, inertial: &vdc_graph::Inertial) -> [f64; 6] {
         match *self {
             BodyGain::Absolute(k) => k,
-            BodyGain::Bandwidth(b) => {
-                let m = vdc_dynamics::rigid_body::RigidBodyInertia::new(inertial).matrix();
-                std::array::from_fn(|i| b * m[(i, i)].max(0.0))
-            }
+            BodyGain::Bandwidth(b) => vdc_dynamics::named::body_gain_from_bandwidth(
+                &vdc_dynamics::rigid_body::RigidBodyInertia::new(inertial),
+                b,
+            ),
         }
     }
 }
