@@ -26,18 +26,20 @@ pub type ZhuRegressor = SMatrix<f64, 6, ZHU_PARAMETERS>;
 pub type PhysicalRegressor = SMatrix<f64, 6, PHYSICAL_PARAMETERS>;
 
 /// The inertia of one rigid body in its frame {A}, with the derived quantities the dynamics uses.
+// `repr(C)`: the dynamics read the mass, the first moment and `I_O`, kept together at the front.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[repr(C)]
 pub struct RigidBodyInertia {
     /// Mass `m`, kg.
     pub mass: f64,
-    /// Mass centre `c = ^A r_AC`, m.
-    pub com: Vector3<f64>,
     /// First moment `m c`, kg·m.
     pub first_moment: Vector3<f64>,
-    /// Inertia about the mass centre, `I_C`, kg·m².
-    pub inertia_com: Matrix3<f64>,
     /// Inertia about the frame origin, `I_O = I_C - m (c×)²`, kg·m².
     pub inertia_origin: Matrix3<f64>,
+    /// Mass centre `c = ^A r_AC`, m.
+    pub com: Vector3<f64>,
+    /// Inertia about the mass centre, `I_C`, kg·m².
+    pub inertia_com: Matrix3<f64>,
 }
 
 impl RigidBodyInertia {

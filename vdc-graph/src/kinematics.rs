@@ -94,23 +94,25 @@ impl JointClass {
 /// Joint `j` drives body `j + 1`, so only the parent is stored. Every operation comes in two forms: one
 /// that matches the joint's own [`CompiledJoint::class`], and one (`*_as`) that takes the class as an
 /// argument, for loop bodies compiled once per class.
+// `repr(C)` keeps what every pass reads together at the front, ahead of the larger `motion`.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[repr(C)]
 pub struct CompiledJoint {
     /// The parent body.
     pub parent: usize,
-    /// `^{B_p}T_{T}`: placement of the joint frame in the parent body's frame (constant).
-    pub placement: Transform,
-    /// How the joint moves.
-    pub motion: JointMotion,
+    /// The specialized form.
+    pub class: JointClass,
     /// True when the constant placement has no rotation (`P = I`), so that a revolute joint about a
     /// coordinate axis turns its body frame by a plain coordinate rotation.
     pub unrotated: bool,
-    /// The specialized form.
-    pub class: JointClass,
     /// ±1: the direction of an axis-aligned revolute joint's axis (1 for the other classes).
     pub sign: f64,
+    /// `^{B_p}T_{T}`: placement of the joint frame in the parent body's frame (constant).
+    pub placement: Transform,
     /// The unit axis `a` in the joint frame (`S = [0; a]` revolute, `[a; 0]` prismatic).
     pub axis: Vector3<f64>,
+    /// How the joint moves.
+    pub motion: JointMotion,
 }
 
 /// `(sin_term, versine_term)` of a general revolute joint, `P (a×)` and `P (a×)²` (zero otherwise).
