@@ -23,7 +23,7 @@ use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
 use clap::Args;
-use serde_json::{Map, Value, json};
+use serde_json::Value;
 use vdc_dynamics::trajectory::ExpressionTrajectory;
 use vdc_dynamics::{
     Actuator, ControllerSettings, DynamicsError, DynamicsWorkspace, JointGains, JointTrajectory,
@@ -381,8 +381,14 @@ pub fn max_control_rate_hz(step_p90_ns: f64) -> f64 {
     0.5e9 / step_p90_ns.max(1e-3)
 }
 
-fn round1(x: f64) -> f64 {
-    (x * 10.0).round() / 10.0
+/// A JSON number with one decimal (ns resolution is plenty).
+fn json_number(x: f64) -> String {
+    let rounded = (x * 10.0).round() / 10.0;
+    if rounded.is_finite() {
+        format!("{rounded:.1}")
+    } else {
+        "null".to_string()
+    }
 }
 
 /// Runs `vdc bench`.
@@ -409,24 +415,28 @@ pub fn run(args: &BenchArgs) -> Result<(), CliError> {
     let stdout = std::io::stdout();
     let mut out = stdout.lock();
     if args.json {
-        let mut results = Map::new();
-        for (op, t) in &timings {
-            results.insert(
-                op.key().to_string(),
-                json!({
-                    "median_ns": round1(t.median_ns),
-                    "p10_ns": round1(t.p10_ns),
-                    "p90_ns": round1(t.p90_ns),
-                }),
-            );
-        }
-        let doc = json!({
-            "robot": workload.name(),
-            "dof": workload.dof(),
-            "results": Value::Object(results),
-            "max_control_rate_hz": rate,
-        });
-        writeln!(out, "{doc}").map_err(CliError::Write)?;
+        // Written by hand to keep the keys in the documented order.
+        let results: Vec<String> = timings
+            .iter()
+            .map(|(op, t)| {
+                format!(
+                    "\"{}\":{{\"median_ns\":{},\"p10_ns\":{},\"p90_ns\":{}}}",
+                    op.key(),
+                    json_number(t.median_ns),
+                    json_number(t.p10_ns),
+                    json_number(t.p90_ns)
+                )
+            })
+            .collect();
+        writeln!(
+            out,
+            "{{\"robot\":{},\"dof\":{},\"results\":{{{}}},\"max_control_rate_hz\":{}}}",
+            Value::String(workload.name().to_string()),
+            workload.dof(),
+            results.join(","),
+            json_number(rate)
+        )
+        .map_err(CliError::Write)?;
     } else {
         let mut text = format!(
             "{}: {} joints, {} random states (seed {}), {} s per operation\n\n{:<24}{:>12}{:>12}{:>12}\n",
@@ -455,4 +465,59 @@ pub fn run(args: &BenchArgs) -> Result<(), CliError> {
         out.write_all(text.as_bytes()).map_err(CliError::Write)?;
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const ARM: &str = r#"<robot name="arm">
+      <link name="base"/>
+      <link name="a"><inertial><origin xyz="0.2 0 0"/><mass value="1"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.02" iyz="0" izz="0.02"/></inertial></link>
+      <link name="b"><inertial><origin xyz="0.1 0 0"/><mass value="0.5"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial></link>
+      <joint name="j1" type="revolute"><parent link="base"/><child link="a"/><axis xyz="0 0 1"/><limit lower="-0.5" upper="0.25" effort="1" velocity="1"/></joint>
+      <joint name="j2" type="continuous"><parent link="a"/><child link="b"/><origin xyz="0.4 0 0" rpy="1.57 0 0"/><axis xyz="0 1 0"/></joint>
+    </robot>"#;
+
+    #[test]
+    fn states_are_seeded_and_within_limits() {
+        let model = Model::from_urdf_str(ARM, "<string>").unwrap();
+        let a = random_states(&model, 100, 7);
+        let b = random_states(&model, 100, 7);
+        assert_eq!(a[13].q, b[13].q);
+        assert_ne!(a[0].q, random_states(&model, 1, 8)[0].q);
+        for s in &a {
+            assert!((-0.5..=0.25).contains(&s.q[0]));
+            assert!(s.q[1].abs() <= std::f64::consts::PI);
+            assert!(s.qd.iter().chain(&s.qdd).all(|x| x.abs() <= 1.0));
+            assert!(s.tau.iter().all(|x| x.abs() <= 5.0));
+        }
+    }
+
+    #[test]
+    fn every_operation_runs_and_is_timed() {
+        let model = Model::from_urdf_str(ARM, "<string>").unwrap();
+        let mut workload = Workload::new(model, 1).unwrap();
+        assert_eq!((workload.name(), workload.dof()), ("arm", 2));
+        for op in Operation::ALL {
+            let t = measure(&mut workload, op, 0.001).unwrap();
+            assert!(
+                t.p10_ns <= t.median_ns && t.median_ns <= t.p90_ns,
+                "{op:?}: {t:?}"
+            );
+            assert!(t.batches >= 31);
+        }
+    }
+
+    #[test]
+    fn quantiles_rates_and_numbers() {
+        let sorted = [1.0, 2.0, 3.0, 4.0, 5.0];
+        assert_eq!(quantile(&sorted, 0.5), 3.0);
+        assert!((quantile(&sorted, 0.1) - 1.4).abs() < 1e-12);
+        assert_eq!(quantile(&[7.0], 0.9), 7.0);
+        // A 1 µs step leaves half of a 500 kHz period.
+        assert!((max_control_rate_hz(1000.0) - 500_000.0).abs() < 1e-6);
+        assert_eq!(json_number(12.345), "12.3");
+        assert_eq!(json_number(f64::NAN), "null");
+    }
 }
