@@ -24,12 +24,106 @@ struct JointGroup {
     tip: Option<(usize, usize)>, // (body, frame) of the arm's end effector
 }
 
+/// Rows of numbers per CSV batch handed to the writer thread.
+const CSV_BATCH_ROWS: usize = 512;
+
+/// `trajectory.csv` written by a thread of its own: the simulation hands over batches of rows of numbers,
+/// and the thread formats them (shortest round-trip) and writes them, so that the control loop never waits
+/// on formatting or on the disk.
+struct CsvWriter {
+    width: usize,
+    batch: Vec<f64>,
+    sender: Option<std::sync::mpsc::SyncSender<Vec<f64>>>,
+    thread: Option<std::thread::JoinHandle<std::io::Result<()>>>,
+}
+
+impl CsvWriter {
+    /// Starts the writer thread on `out` (the header already written); rows have `width` numbers.
+    fn start(mut out: BufWriter<File>, width: usize) -> CsvWriter {
+        let (sender, receiver) = std::sync::mpsc::sync_channel::<Vec<f64>>(8);
+        let thread = std::thread::spawn(move || -> std::io::Result<()> {
+            let mut number = zmij::Buffer::new();
+            let mut line = String::with_capacity(32 * width);
+            for batch in receiver {
+                for row in batch.chunks(width) {
+                    line.clear();
+                    for (k, value) in row.iter().enumerate() {
+                        if k > 0 {
+                            line.push(',');
+                        }
+                        line.push_str(number.format(*value));
+                    }
+                    line.push('\n');
+                    out.write_all(line.as_bytes())?;
+                }
+            }
+            out.flush()
+        });
+        CsvWriter {
+            width,
+            batch: Vec::with_capacity(CSV_BATCH_ROWS * width),
+            sender: Some(sender),
+            thread: Some(thread),
+        }
+    }
+
+    /// The batch to push the next row's numbers onto.
+    fn row(&mut self) -> &mut Vec<f64> {
+        &mut self.batch
+    }
+
+    /// Ends the row just pushed; hands a full batch to the thread.
+    fn end_row(&mut self) -> std::io::Result<()> {
+        if self.batch.len() >= CSV_BATCH_ROWS * self.width {
+            self.send()?;
+        }
+        Ok(())
+    }
+
+    fn send(&mut self) -> std::io::Result<()> {
+        let batch = std::mem::replace(
+            &mut self.batch,
+            Vec::with_capacity(CSV_BATCH_ROWS * self.width),
+        );
+        match &self.sender {
+            Some(sender) if sender.send(batch).is_ok() => Ok(()),
+            // The thread stopped: its error comes out of `finish`.
+            Some(_) => self.finish(),
+            None => Err(std::io::Error::other("trajectory.csv is already closed")),
+        }
+    }
+
+    /// Writes what is left, waits for the thread and reports its first error.
+    fn finish(&mut self) -> std::io::Result<()> {
+        if self.sender.is_some() && !self.batch.is_empty() {
+            let batch = std::mem::take(&mut self.batch);
+            if let Some(sender) = &self.sender {
+                let _ = sender.send(batch);
+            }
+        }
+        self.sender = None;
+        match self.thread.take() {
+            Some(thread) => thread
+                .join()
+                .unwrap_or_else(|_| Err(std::io::Error::other("the CSV writer stopped"))),
+            None => Ok(()),
+        }
+    }
+}
+
+impl Drop for CsvWriter {
+    /// A recorder dropped on an error path still leaves every row it was given on disk.
+    fn drop(&mut self) {
+        let _ = self.finish();
+    }
+}
+
 /// Records a run and writes its outputs.
 pub struct RunRecorder {
     out_dir: PathBuf,
     model: Model,
     groups: Vec<JointGroup>,
-    csv: BufWriter<File>,
+    csv: CsvWriter,
     stride: usize,
     figures: bool,
     time: Vec<f64>,
@@ -43,7 +137,6 @@ pub struct RunRecorder {
     placements: Vec<Transform>,
     world: Vec<Transform>,
     desired_q: Vec<f64>,
-    line: String,
 }
 
 fn units(kind: JointKind) -> (&'static str, &'static str, &'static str) {
@@ -126,7 +219,7 @@ impl RunRecorder {
             out_dir: out_dir.to_path_buf(),
             model: model.clone(),
             groups,
-            csv,
+            csv: CsvWriter::start(csv, 1 + 5 * n),
             stride: (periods + 1).div_ceil(MAX_PLOT_SAMPLES).max(1),
             figures: true,
             time: Vec::new(),
@@ -140,7 +233,6 @@ impl RunRecorder {
             placements: vec![Transform::identity(); nb],
             world: vec![Transform::identity(); nb],
             desired_q: vec![0.0; n],
-            line: String::with_capacity(64 * (n + 1)),
         })
     }
 
@@ -152,20 +244,13 @@ impl RunRecorder {
 
     /// Records one control step: a CSV row always, plot samples every few steps.
     pub fn record(&mut self, r: &StepRecord<'_>) -> std::io::Result<()> {
-        // Shortest round-trip formatting, several times faster than `write!`: one row per control step
-        // must not slow the simulation down.
-        let mut number = zmij::Buffer::new();
-        self.line.clear();
-        self.line.push_str(number.format(r.time));
+        let row = self.csv.row();
+        row.push(r.time);
         for j in 0..r.q.len() {
             let qd_des = r.desired[j].position;
-            for value in [r.q[j], qd_des, qd_des - r.q[j], r.qd[j], r.tau[j]] {
-                self.line.push(',');
-                self.line.push_str(number.format(value));
-            }
+            row.extend_from_slice(&[r.q[j], qd_des, qd_des - r.q[j], r.qd[j], r.tau[j]]);
         }
-        self.line.push('\n');
-        self.csv.write_all(self.line.as_bytes())?;
+        self.csv.end_row()?;
         if !self.figures || !r.step.is_multiple_of(self.stride) {
             return Ok(());
         }
@@ -212,7 +297,7 @@ impl RunRecorder {
 
     /// Flushes the CSV to disk.
     pub fn flush(&mut self) -> std::io::Result<()> {
-        self.csv.flush()
+        self.csv.finish()
     }
 
     /// Flushes the CSV and draws every figure; returns the figure stems written.
@@ -220,7 +305,7 @@ impl RunRecorder {
         &mut self,
         controller: &VdcController,
     ) -> Result<Vec<String>, crate::error::CliError> {
-        self.csv.flush().map_err(crate::error::CliError::Write)?;
+        self.csv.finish().map_err(crate::error::CliError::Write)?;
         let mut stems = Vec::new();
         let nominal = controller.nominal_parameters();
         let p = controller.parameters_per_body();
