@@ -111,7 +111,7 @@ impl StabilityMonitor {
         for (j, joint) in model.joints().iter().enumerate() {
             let b = joint.child_body;
             let e = snap.velocities_r[b] - true_velocities[b];
-            nu += 0.5 * e.dot(&(truth.inertia_matrices()[b] * e));
+            nu += 0.5 * e.dot(&truth.inertias()[b].momentum(&e));
             let e_q = snap.qd_r[j] - qd[j];
             nu += 0.5 * truth.actuators()[j].rotor_inertia * e_q * e_q;
 
@@ -122,7 +122,9 @@ impl StabilityMonitor {
             let p = joint.parent_body;
             let e_parent = snap.velocities_r[p] - true_velocities[p];
             let e_top = joint.placement.velocity_to_child(&e_parent);
-            let force_error_top = joint.motion(q[j]).force_to_parent(&force_error);
+            let force_error_top = model.compiled_joints()[j]
+                .motion_at(q[j])
+                .force_to_parent(&force_error);
             let p_top_parent = e_top.dot(&force_error_top);
             self.max_mismatch = self.max_mismatch.max((p_top_child - p_top_parent).abs());
             self.max_flow = self.max_flow.max(p_bottom.abs()).max(p_top_parent.abs());

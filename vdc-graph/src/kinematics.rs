@@ -222,6 +222,30 @@ impl CompiledJoint {
         }
     }
 
+    /// `^{T}T_{B}(q)`: the joint's own motion at coordinate `q` (a rotation about, or a translation along,
+    /// its axis), without the constant placement.
+    #[inline]
+    pub fn motion_at(&self, q: f64) -> Transform {
+        let one = Matrix3::identity();
+        match self.class {
+            JointClass::Prismatic => Transform::translation(self.axis * q),
+            JointClass::Revolute => {
+                let (s, c) = sin_cos(q);
+                let k = crate::spatial::skew(&self.axis);
+                Transform::new(one + k * s + k * k * (1.0 - c), Vector3::zeros())
+            }
+            class => {
+                let (s, c) = sin_cos(self.sign * q);
+                let rotation = match class {
+                    JointClass::PlainX | JointClass::AlignedX => rotate_columns::<1, 2>(&one, s, c),
+                    JointClass::PlainY | JointClass::AlignedY => rotate_columns::<2, 0>(&one, s, c),
+                    _ => rotate_columns::<0, 1>(&one, s, c),
+                };
+                Transform::new(rotation, Vector3::zeros())
+            }
+        }
+    }
+
     /// `^{B}V = ^{B_p}U_{B}^T ^{B_p}V` for this joint's placement `x` (from [`CompiledJoint::placement_at`]),
     /// with a plain coordinate rotation when the joint allows it.
     #[inline(always)]
@@ -627,6 +651,10 @@ mod tests {
                 assert_relative_eq!(ours.translation, theirs.translation, epsilon = 1e-14);
             }
             assert_relative_eq!(compiled.subspace(), joint.motion_subspace, epsilon = 0.0);
+            let motion = compiled.motion_at(0.9);
+            let expected = joint.motion(0.9);
+            assert_relative_eq!(motion.rotation, expected.rotation, epsilon = 1e-14);
+            assert_relative_eq!(motion.translation, expected.translation, epsilon = 1e-14);
             let x = compiled.placement_at(0.9);
             assert_relative_eq!(
                 compiled.velocity_to_child(&x, &v),
