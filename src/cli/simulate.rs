@@ -1,7 +1,7 @@
 //! `vdc simulate SCENARIO.toml --out DIR`: runs the closed loop a scenario describes and writes
 //! `trajectory.csv`, `summary.json` and the figures into DIR.
 
-use std::io::IsTerminal;
+use std::io::{IsTerminal, Write};
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -146,28 +146,38 @@ pub fn run(args: &SimulateArgs) -> Result<(), CliError> {
         .iter()
         .zip(model.joints())
         .max_by(|a, b| a.0.max_abs_error_tail.total_cmp(&b.0.max_abs_error_tail));
-    println!(
-        "{}: {} steps in {:.3} s wall ({}), outputs in {}",
-        scenario.name,
-        summary.steps,
-        wall_time,
-        if adaptive { "adaptive" } else { "non-adaptive" },
-        args.out.display()
-    );
-    if let Some((stats, joint)) = worst {
-        println!(
-            "largest tracking error over the second half: {:.3e} ({})",
-            stats.max_abs_error_tail, joint.name
-        );
-    }
-    if let Some(s) = &summary.stability {
-        println!(
-            "stability: nu {:.6} -> {:.6}, max step increase {:.3e} (relative), cut mismatch {:.3e} W",
-            s.nu_initial, s.nu_final, s.max_step_increase, s.max_cut_mismatch
-        );
-    }
-    if !figures.is_empty() {
-        println!("figures: {}", figures.join(", "));
-    }
+    // Written (not printed) so that a reader that stops early (`| head`) ends the output quietly.
+    let stdout = std::io::stdout();
+    let mut out = stdout.lock();
+    let mut report = || -> std::io::Result<()> {
+        writeln!(
+            out,
+            "{}: {} steps in {:.3} s wall ({}), outputs in {}",
+            scenario.name,
+            summary.steps,
+            wall_time,
+            if adaptive { "adaptive" } else { "non-adaptive" },
+            args.out.display()
+        )?;
+        if let Some((stats, joint)) = worst {
+            writeln!(
+                out,
+                "largest tracking error over the second half: {:.3e} ({})",
+                stats.max_abs_error_tail, joint.name
+            )?;
+        }
+        if let Some(s) = &summary.stability {
+            writeln!(
+                out,
+                "stability: nu {:.6} -> {:.6}, max step increase {:.3e} (relative), cut mismatch {:.3e} W",
+                s.nu_initial, s.nu_final, s.max_step_increase, s.max_cut_mismatch
+            )?;
+        }
+        if !figures.is_empty() {
+            writeln!(out, "figures: {}", figures.join(", "))?;
+        }
+        out.flush()
+    };
+    report().map_err(CliError::Write)?;
     Ok(())
 }
