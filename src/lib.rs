@@ -14,7 +14,7 @@
 //! |---|---|
 //! | the robot, cut into **subsystems**: one *object* per rigid body, one *joint* per actuated joint | [`Model`](prelude::Model) (bodies after merging fixed joints, movable joints, link frames, all in one depth-first order); [`Decomposition`](prelude::Decomposition) and its [`Subsystem`](prelude::Subsystem)s |
 //! | **cutting points** between subsystems, each with a frame; **driving** and **driven** sides | [`Cut`](prelude::Cut): joint `j` has `T_j` on its parent body (driving cut of that body, driven cut of the joint) and `B_j` on its child body (driving cut of the joint, driven cut of the body); [`Decomposition::cuts`](prelude::Decomposition::cuts) lists them as (driving, cut, driven) |
-//! | **arms**: serial chains from the base or a branching body to a tip | [`Arm`](prelude::Arm), [`Decomposition::arms`](prelude::Decomposition::arms) |
+//! | **arms**: serial chains from the base or a branching body to a tip (a leaf, or a wrist carrying a hand) | [`Arm`](prelude::Arm), [`Decomposition::arms`](prelude::Decomposition::arms) |
 //! | generalized velocity `V = [v; ω]` and force `F = [f; m]`, linear first, in the frame | [`SpatialVector`](prelude::SpatialVector) |
 //! | the force/velocity transformation **`^A U_B`**: `^A F = ^A U_B ^B F`, `^B V = ^A U_Bᵀ ^A V` | [`Transform::u_matrix`](prelude::Transform::u_matrix), applied without the matrix by [`Transform::force_to_parent`](prelude::Transform::force_to_parent) and [`Transform::velocity_to_child`](prelude::Transform::velocity_to_child); every U-matrix of a robot at `q` from [`Decomposition::u_matrices`](prelude::Decomposition::u_matrices) |
 //! | velocities root → tips, required velocities `V_r` and `d/dt V_r` | [`graph::kinematics`] |

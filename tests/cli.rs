@@ -268,8 +268,10 @@ fn inspect_json_shows_two_arms_and_geometric_u_matrices() {
     assert_eq!(
         doc["arms"],
         json!([
-            ["left_joint1", "left_joint2", "left_joint3"],
-            ["right_joint1", "right_joint2", "right_joint3"]
+            {"name": "left", "joints": ["left_joint1", "left_joint2", "left_joint3"],
+             "root": "base", "tip": "left_link3", "tip_frame": "left_tool", "hand": []},
+            {"name": "right", "joints": ["right_joint1", "right_joint2", "right_joint3"],
+             "root": "base", "tip": "right_link3", "tip_frame": "right_tool", "hand": []}
         ])
     );
     assert_eq!(doc["joints"].as_array().unwrap().len(), 6);
@@ -363,7 +365,7 @@ fn a_20000_link_chain_loads_and_runs() {
     let doc: Value = serde_json::from_str(&json).unwrap();
     assert_eq!(doc["joints"].as_array().unwrap().len(), N);
     assert_eq!(doc["arms"].as_array().unwrap().len(), 1);
-    assert_eq!(doc["arms"][0].as_array().unwrap().len(), N);
+    assert_eq!(doc["arms"][0]["joints"].as_array().unwrap().len(), N);
     assert_eq!(doc["u_matrices"].as_array().unwrap().len(), 2 * N);
     let elapsed = started.elapsed().as_secs_f64();
     assert!(elapsed < 60.0, "the chain took {elapsed:.1} s");

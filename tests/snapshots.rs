@@ -1,5 +1,5 @@
 //! Snapshot tests: every U-matrix of the paper's dual-arm robot at two configurations, as 6×6 and in the
-//! planar 3×3 form, and the decomposition listing of three robots. The snapshots live in
+//! planar 3×3 form, the decomposition listing of three robots and the arms of the shared robots. The snapshots live in
 //! `tests/snapshots/`; each was read and checked against the geometry before it was committed.
 
 use std::fmt::Write as _;
@@ -130,4 +130,18 @@ fn tiago_decomposition() {
     // The listing starts with the robot's file-independent name, never a machine path.
     assert!(!text.contains(Path::new(env!("CARGO_MANIFEST_DIR")).to_str().unwrap()));
     insta::assert_snapshot!(text);
+}
+
+/// The arms of the shared robots as `vdc inspect` lists them: Panda's and TIAGo's 7-joint arms are one
+/// arm each with the fingers as their hands, Romeo has two legs, a head and two arms with 12-joint hands,
+/// TIAGo's lift is a trunk (no arm) and its wheels and head are arms of their own.
+#[test]
+fn shared_robot_arms() {
+    let mut s = String::new();
+    for file in ["panda", "ur5_robot", "tiago", "romeo"] {
+        let model = load(&format!("tests/data/urdf/{file}.urdf"));
+        let _ = writeln!(s, "robot {}:", model.name());
+        s.push_str(&Decomposition::new(&model).arms_text(&model));
+    }
+    insta::assert_snapshot!(s);
 }

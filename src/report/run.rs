@@ -146,32 +146,6 @@ fn units(kind: JointKind) -> (&'static str, &'static str, &'static str) {
     }
 }
 
-/// A short name for an arm from its joint names: their common prefix without a trailing "joint" or
-/// separator (`left_joint1..3` → `left`), else `armK`.
-fn arm_label(names: &[&str], index: usize) -> String {
-    let first = names[0];
-    let mut len = first.len();
-    for n in &names[1..] {
-        len = len.min(
-            first
-                .bytes()
-                .zip(n.bytes())
-                .take_while(|(a, b)| a == b)
-                .count(),
-        );
-    }
-    let mut prefix = &first[..len];
-    prefix = prefix.trim_end_matches(|c: char| c.is_ascii_digit() && names.len() > 1);
-    prefix = prefix.trim_end_matches(['_', '-', '.', ' ']);
-    prefix = prefix.strip_suffix("joint").unwrap_or(prefix);
-    prefix = prefix.trim_end_matches(['_', '-', '.', ' ']);
-    if prefix.is_empty() || names.len() == 1 {
-        format!("arm{}", index + 1)
-    } else {
-        prefix.to_string()
-    }
-}
-
 impl RunRecorder {
     /// Creates `out_dir` and `trajectory.csv` with its header.
     pub fn new(out_dir: &Path, model: &Model, periods: usize) -> std::io::Result<RunRecorder> {
@@ -179,19 +153,22 @@ impl RunRecorder {
         let decomposition = Decomposition::new(model);
         let mut groups = Vec::new();
         let mut in_arm = vec![false; model.dof()];
-        for (i, arm) in decomposition.arms().iter().enumerate() {
-            let names: Vec<&str> = arm
-                .joints
-                .iter()
-                .map(|&j| model.joints()[j].name.as_str())
-                .collect();
-            for &j in &arm.joints {
+        // One group per arm (figures named after it, its tip traced), then one per hand.
+        for arm in decomposition.arms() {
+            for &j in arm.joints.iter().chain(&arm.hand) {
                 in_arm[j] = true;
             }
             groups.push(JointGroup {
-                label: arm_label(&names, i),
+                label: arm.name.clone(),
                 joints: arm.joints.clone(),
                 tip: Some((arm.tip_body, arm.tip_frame)),
+            });
+        }
+        for arm in decomposition.arms().iter().filter(|a| !a.hand.is_empty()) {
+            groups.push(JointGroup {
+                label: format!("{}_hand", arm.name),
+                joints: arm.hand.clone(),
+                tip: None,
             });
         }
         let others: Vec<usize> = (0..model.dof()).filter(|&j| !in_arm[j]).collect();
