@@ -88,6 +88,32 @@ pub enum LineError {
         /// The parser's message.
         message: String,
     },
+    /// The line is longer than the reader accepts.
+    #[error("longer than {} (the limit of one input line)", crate::cli::json_lines::size_text(*.limit))]
+    TooLong {
+        /// The longest line accepted, in bytes.
+        limit: usize,
+    },
+    /// A top-level key given twice.
+    #[error("the key \"{key}\" is given more than once")]
+    RepeatedKey {
+        /// The repeated key.
+        key: String,
+    },
+    /// A joint given twice in one map.
+    #[error("\"{key}\": joint '{joint}' is given more than once")]
+    RepeatedJoint {
+        /// The key (`q`, `qd`, ...).
+        key: &'static str,
+        /// The repeated joint.
+        joint: String,
+    },
+    /// A link pose of the result overflowed.
+    #[error("the world pose of link '{link}' is not finite (the state's values are too large)")]
+    NonFinitePose {
+        /// The first link with a non-finite pose.
+        link: String,
+    },
     /// The line is not valid UTF-8 text.
     #[error("not valid UTF-8 text")]
     NotText,
@@ -172,18 +198,6 @@ pub enum LineError {
     /// The dynamics refused the state.
     #[error(transparent)]
     Dynamics(#[from] DynamicsError),
-}
-
-/// The JSON type name of a value, for messages.
-pub(crate) fn json_kind(value: &serde_json::Value) -> &'static str {
-    match value {
-        serde_json::Value::Null => "null",
-        serde_json::Value::Bool(_) => "a boolean",
-        serde_json::Value::Number(_) => "a number",
-        serde_json::Value::String(_) => "a string",
-        serde_json::Value::Array(_) => "an array",
-        serde_json::Value::Object(_) => "an object",
-    }
 }
 
 /// Squeezes a message onto one line (newlines and runs of blanks become one space).

@@ -55,6 +55,9 @@ pub enum ScenarioError {
     },
 }
 
+/// Largest scenario file read, in bytes (16 MiB; real scenarios are a few kilobytes).
+pub const MAX_SCENARIO_BYTES: u64 = 16 << 20;
+
 /// Bandwidth (1/s) of the default body gain `K = bandwidth · diag(M_A)`.
 pub const DEFAULT_BODY_BANDWIDTH: f64 = 20.0;
 
@@ -206,10 +209,11 @@ impl Scenario {
     /// Reads and checks a scenario file.
     pub fn load(path: &Path) -> Result<Scenario, ScenarioError> {
         let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| ScenarioError::Read {
-            file: file.clone(),
-            message: e.to_string(),
-        })?;
+        let text = vdc_graph::urdf::read_text_file(path, MAX_SCENARIO_BYTES, "a scenario file")
+            .map_err(|e| ScenarioError::Read {
+                file: file.clone(),
+                message: e.to_string(),
+            })?;
         let raw: ScenarioFile = toml::from_str(&text).map_err(|e| ScenarioError::Syntax {
             file: file.clone(),
             message: toml_message(&e, &text),

@@ -14,13 +14,13 @@ use std::path::PathBuf;
 use clap::Args;
 use serde::Serialize;
 use serde::ser::{SerializeMap, Serializer};
-use serde_json::{Map, Value};
 use vdc_dynamics::{Actuator, DynamicsWorkspace, Robot, forward_dynamics, inverse_dynamics};
 use vdc_graph::kinematics::{link_world_poses, update_placements, update_world_poses};
 use vdc_graph::{Model, Transform};
 
+pub use crate::cli::json_lines::{Json, LineReader, MAX_LINE_BYTES, parse_line, repeated_key};
 use crate::cli::{find_joint, load_model};
-use crate::error::{CliError, LineError, json_kind};
+use crate::error::{CliError, LineError};
 
 /// Arguments of `vdc dynamics`.
 #[derive(Debug, Args)]
@@ -56,24 +56,27 @@ pub fn run(args: &DynamicsArgs) -> Result<(), CliError> {
     let robot = Robot::new(model)
         .with_gravity(gravity)?
         .with_actuators(Actuator::with_armature(armature))?;
-    let stdin = std::io::stdin();
-    let (input, reader): (String, Box<dyn BufRead>) = if args.input == "-" {
-        ("<stdin>".to_string(), Box::new(stdin.lock()))
-    } else {
-        let file = File::open(&args.input).map_err(|source| CliError::Read {
-            path: args.input.clone(),
-            source,
-        })?;
-        (
-            args.input.clone(),
-            Box::new(BufReader::with_capacity(1 << 16, file)),
-        )
-    };
+    let mut lines = open_lines(&args.input)?;
     let stdout = std::io::stdout();
     let mut out = BufWriter::with_capacity(1 << 16, stdout.lock());
-    let result = Evaluator::new(&robot).run(reader, &input, &mut out);
+    let result = Evaluator::new(&robot).run(&mut lines, &mut out);
     let flushed = out.flush().map_err(CliError::Write);
     result.and(flushed)
+}
+
+/// The JSON Lines input `input` names: a file, or standard input for `-`, read one bounded line at a time
+/// (see [`LineReader`]).
+pub fn open_lines(input: &str) -> Result<LineReader<Box<dyn BufRead>>, CliError> {
+    if input == "-" {
+        let stdin: Box<dyn BufRead> = Box::new(std::io::stdin().lock());
+        return Ok(LineReader::new(stdin, "<stdin>"));
+    }
+    let file = File::open(input).map_err(|source| CliError::Read {
+        path: input.to_string(),
+        source,
+    })?;
+    let reader: Box<dyn BufRead> = Box::new(BufReader::with_capacity(1 << 16, file));
+    Ok(LineReader::new(reader, input))
 }
 
 /// `X,Y,Z`: three finite numbers.
@@ -159,63 +162,45 @@ impl<'a> Evaluator<'a> {
         }
     }
 
-    fn run(
+    fn run<R: BufRead>(
         &mut self,
-        mut reader: Box<dyn BufRead + '_>,
-        input: &str,
+        lines: &mut LineReader<R>,
         out: &mut impl Write,
     ) -> Result<(), CliError> {
-        let mut buf = Vec::new();
-        let mut line_number = 0;
-        loop {
-            buf.clear();
-            let read = reader
-                .read_until(b'\n', &mut buf)
-                .map_err(|source| CliError::Read {
-                    path: input.to_string(),
-                    source,
-                })?;
-            if read == 0 {
-                return Ok(());
-            }
-            line_number += 1;
-            let line_error = |error: LineError| CliError::InputLine {
-                input: input.to_string(),
-                line: line_number,
-                error: Box::new(error),
-            };
-            let text = std::str::from_utf8(&buf).map_err(|_| line_error(LineError::NotText))?;
+        while let Some(text) = lines.next_line()? {
             if text.trim().is_empty() {
                 continue;
             }
-            let mode = self.evaluate(text).map_err(line_error)?;
+            let outcome = self.evaluate(text);
+            let mode = outcome.map_err(|error| lines.line_error(error))?;
             self.write(mode, out).map_err(CliError::Write)?;
         }
+        Ok(())
     }
 
     /// Parses one state and computes its result and link poses.
     fn evaluate(&mut self, text: &str) -> Result<Mode, LineError> {
-        let value: Value = serde_json::from_str(text).map_err(|e| LineError::NotJson {
-            where_: match e.column() {
-                0 => "at the end of the line".to_string(),
-                c => format!("column {c}"),
-            },
-            message: parser_message(&e),
-        })?;
-        let Value::Object(object) = value else {
+        let value = parse_line(text)?;
+        let Json::Object(object) = value else {
             return Err(LineError::NotObject {
-                found: json_kind(&value),
+                found: value.kind(),
             });
         };
-        if let Some(key) = object
-            .keys()
-            .find(|k| !matches!(k.as_str(), "q" | "qd" | "qdd" | "tau"))
+        if let Some((key, _)) = object
+            .iter()
+            .find(|(k, _)| !matches!(k.as_str(), "q" | "qd" | "qdd" | "tau"))
         {
             return Err(LineError::UnknownKey { key: key.clone() });
         }
-        let field = |key: &'static str| object.get(key).ok_or(LineError::MissingKey { key });
+        if let Some(key) = repeated_key(&object) {
+            return Err(LineError::RepeatedKey {
+                key: key.to_string(),
+            });
+        }
+        let get = |key: &str| object.iter().find(|(k, _)| k == key).map(|(_, v)| v);
+        let field = |key: &'static str| get(key).ok_or(LineError::MissingKey { key });
         let (q, qd) = (field("q")?, field("qd")?);
-        let (mode, key) = match (object.get("qdd"), object.get("tau")) {
+        let (mode, key) = match (get("qdd"), get("tau")) {
             (Some(_), Some(_)) => return Err(LineError::BothQddAndTau),
             (None, None) => return Err(LineError::NeitherQddNorTau),
             (Some(_), None) => (Mode::Inverse, "qdd"),
@@ -257,6 +242,11 @@ impl<'a> Evaluator<'a> {
             &mut self.world,
         );
         link_world_poses(model, &self.world, &mut self.links);
+        if let Some(k) = self.links.iter().position(|pose| !pose.is_finite()) {
+            return Err(LineError::NonFinitePose {
+                link: model.frames()[k].name.clone(),
+            });
+        }
         Ok(mode)
     }
 
@@ -278,31 +268,23 @@ impl<'a> Evaluator<'a> {
     }
 }
 
-/// The parser's message without its position (the line is ours; the column is reported apart).
-fn parser_message(e: &serde_json::Error) -> String {
-    let text = e.to_string();
-    match text.rfind(" at line ") {
-        Some(at) => text[..at].to_string(),
-        None => text,
-    }
-}
-
-/// Fills `out` (model order) from a JSON object of joint values; every movable joint must be present.
+/// Fills `out` (model order) from a JSON object of joint values; every movable joint must be present,
+/// once.
 fn read_joint_values(
     model: &Model,
     key: &'static str,
-    value: &Value,
+    value: &Json,
     out: &mut [f64],
     seen: &mut [bool],
 ) -> Result<(), LineError> {
-    let Value::Object(map) = value else {
+    let Json::Object(entries) = value else {
         return Err(LineError::NotJointMap {
             key,
-            found: json_kind(value),
+            found: value.kind(),
         });
     };
     seen.fill(false);
-    fill_from_map(model, key, map, out, seen)?;
+    fill_from_entries(model, key, entries, out, seen)?;
     let missing = seen.iter().filter(|s| !**s).count();
     if let Some(j) = seen.iter().position(|s| !*s) {
         let more = if missing > 1 {
@@ -319,41 +301,40 @@ fn read_joint_values(
     Ok(())
 }
 
-fn fill_from_map(
+fn fill_from_entries(
     model: &Model,
     key: &'static str,
-    map: &Map<String, Value>,
+    entries: &[(String, Json)],
     out: &mut [f64],
     seen: &mut [bool],
 ) -> Result<(), LineError> {
-    for (name, v) in map {
+    for (name, v) in entries {
         let j = find_joint(model, name, |hint| LineError::UnknownJoint {
             key,
             robot: model.name().to_string(),
             joint: name.clone(),
             hint,
         })?;
-        let x = v
-            .as_f64()
-            .filter(|x| x.is_finite())
-            .ok_or_else(|| LineError::NotNumber {
+        if seen[j] {
+            return Err(LineError::RepeatedJoint {
                 key,
                 joint: name.clone(),
-                found: abbreviate(&v.to_string()),
-            })?;
+            });
+        }
+        let x = match v {
+            Json::Number(x) if x.is_finite() => *x,
+            _ => {
+                return Err(LineError::NotNumber {
+                    key,
+                    joint: name.clone(),
+                    found: v.abbreviated(),
+                });
+            }
+        };
         out[j] = x;
         seen[j] = true;
     }
     Ok(())
-}
-
-/// At most 40 characters of a JSON text, for messages.
-fn abbreviate(text: &str) -> String {
-    const MAX: usize = 40;
-    match text.char_indices().nth(MAX) {
-        Some((at, _)) => format!("{}...", &text[..at]),
-        None => text.to_string(),
-    }
 }
 
 /// One output line: `{"tau" | "qdd": {...}, "links": {...}}`.

@@ -7,6 +7,7 @@
 pub mod bench;
 pub mod dynamics;
 pub mod inspect;
+pub mod json_lines;
 pub mod simulate;
 
 use std::io::Write;
@@ -72,11 +73,19 @@ pub fn main() -> ExitCode {
     }
 }
 
-/// Help and version go to stdout with status 0; a usage error becomes one line on stderr, status 2.
+/// Help and version go to stdout with status 0 (2 if they cannot be written); a usage error becomes one line on stderr, status 2.
 fn usage_error(e: &clap::Error) -> ExitCode {
     if !e.use_stderr() {
-        let _ = e.print();
-        return ExitCode::SUCCESS;
+        // `vdc --help > /dev/full` must not report success for text that was never written.
+        let printed = e.print().and_then(|()| std::io::stdout().lock().flush());
+        return match printed {
+            Ok(()) => ExitCode::SUCCESS,
+            Err(io) if io.kind() == std::io::ErrorKind::BrokenPipe => ExitCode::SUCCESS,
+            Err(io) => {
+                eprintln!("error: cannot write the help text to the standard output: {io}");
+                ExitCode::from(FAILURE_STATUS)
+            }
+        };
     }
     let text = e.to_string();
     let mut parts: Vec<&str> = text

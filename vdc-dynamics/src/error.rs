@@ -47,7 +47,7 @@ pub enum DynamicsError {
     },
     /// The simulation diverged (a state became non-finite).
     #[error(
-        "the simulation diverged at t = {time} s: {what} of joint '{joint}' is no longer finite or bounded (the gains are likely too high for the control rate: see the guide on choosing gains)"
+        "the simulation diverged at t = {} s: {what} of joint '{joint}' is no longer finite or bounded (the gains are likely too high for the control rate: see the guide on choosing gains)", short_time(*.time)
     )]
     Diverged {
         /// Simulation time.
@@ -57,4 +57,39 @@ pub enum DynamicsError {
         /// The joint's name.
         joint: String,
     },
+}
+
+/// A time for messages: at most nine decimals, trailing zeros dropped, so that the sum of many control
+/// periods reads `0.028`, not `0.028000000000000018` (nanosecond resolution is finer than any period).
+pub fn short_time(t: f64) -> String {
+    if !t.is_finite() || t.abs() >= 1e12 {
+        return format!("{t}");
+    }
+    let text = format!("{t:.9}");
+    let text = text.trim_end_matches('0').trim_end_matches('.');
+    match text {
+        "-0" => "0".to_string(),
+        _ => text.to_string(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn times_print_short() {
+        assert_eq!(short_time(0.028000000000000018), "0.028");
+        assert_eq!(short_time(1.0), "1");
+        assert_eq!(short_time(0.0), "0");
+        assert_eq!(short_time(-1e-12), "0");
+        assert_eq!(short_time(12.5), "12.5");
+        assert_eq!(short_time(1e-6), "0.000001");
+        let diverged = DynamicsError::Diverged {
+            time: 0.1 + 0.2,
+            what: "q",
+            joint: "j".to_string(),
+        };
+        assert!(diverged.to_string().contains("at t = 0.3 s:"), "{diverged}");
+    }
 }

@@ -390,14 +390,10 @@ fn validate_joint(file: &str, joint: &mut JointDescription) -> Result<(), GraphE
         return Err(bad_number("axis", format!("{:?}", joint.axis.as_slice())));
     }
     if joint.kind.is_movable() {
-        let norm = joint.axis.norm();
-        if norm < 1e-12 {
-            return Err(GraphError::ZeroAxis {
-                file: file.to_string(),
-                joint: joint.name.clone(),
-            });
-        }
-        joint.axis /= norm;
+        joint.axis = unit_axis(&joint.axis).ok_or_else(|| GraphError::ZeroAxis {
+            file: file.to_string(),
+            joint: joint.name.clone(),
+        })?;
     }
     if let Some(limits) = &joint.limits
         && limits.lower > limits.upper
@@ -412,10 +408,40 @@ fn validate_joint(file: &str, joint: &mut JointDescription) -> Result<(), GraphE
     Ok(())
 }
 
+/// The unit vector along a finite `axis`, or `None` for the zero vector.
+///
+/// Scale-safe: the axis is first divided by its largest entry, `a / max|aᵢ|`, whose norm lies in [1, √3],
+/// so neither `‖a‖²` of a huge axis (`0 0 1e155` → `[0, 0, 1]`) overflows nor that of a tiny one
+/// (`0 0 1e-200`) underflows to zero.
+pub fn unit_axis(axis: &Vector3<f64>) -> Option<Vector3<f64>> {
+    let largest = axis.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    if largest == 0.0 || !largest.is_finite() {
+        return None;
+    }
+    let scaled = axis / largest;
+    Some(scaled / scaled.norm())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use approx::assert_relative_eq;
+
+    #[test]
+    fn axes_normalise_at_every_scale() {
+        for scale in [1e155, 1e300, f64::MAX, 1.0, 1e-200, 5e-324] {
+            let axis = unit_axis(&Vector3::new(0.0, 0.0, scale)).unwrap();
+            assert_eq!(axis, Vector3::z(), "scale {scale:e}");
+        }
+        let oblique = unit_axis(&Vector3::new(1e200, 1e200, 0.0)).unwrap();
+        assert_relative_eq!(
+            oblique,
+            Vector3::new(1.0, 1.0, 0.0) / 2f64.sqrt(),
+            epsilon = 1e-15
+        );
+        assert_eq!(unit_axis(&Vector3::zeros()), None);
+        assert_eq!(unit_axis(&Vector3::new(-0.0, 0.0, -0.0)), None);
+    }
 
     #[test]
     fn combining_inertials_follows_the_parallel_axis_theorem() {

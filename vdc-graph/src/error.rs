@@ -206,6 +206,22 @@ pub enum GraphError {
         /// What is wrong.
         reason: String,
     },
+    /// A quantity derived from the description (a merged mass, mass centre or inertia, a composed
+    /// placement, a body's inertia about its frame) is not finite: the description's numbers are too large
+    /// to combine in double precision, though each is finite on its own.
+    #[error(
+        "{file}: {element}: {quantity} is not finite ({detail}); the numbers given are too large"
+    )]
+    Overflow {
+        /// Source of the description.
+        file: String,
+        /// The element at fault, e.g. `link 'tool' (merged through fixed joint 'tool_fix')`.
+        element: String,
+        /// The derived quantity, e.g. `the merged mass centre of body 'arm'`.
+        quantity: String,
+        /// Its value, as far as it can be printed.
+        detail: String,
+    },
     /// A joint limit with lower above upper.
     #[error("{file}: joint '{joint}' <limit>: lower {lower} is above upper {upper}")]
     BadLimits {

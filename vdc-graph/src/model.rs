@@ -128,7 +128,7 @@ impl Model {
     /// Validates and compiles a description.
     pub fn from_description(mut description: RobotDescription) -> Result<Model, GraphError> {
         let warnings = description.validate()?;
-        Ok(compile(description, warnings))
+        compile(description, warnings)
     }
 
     /// The robot's name.
@@ -260,7 +260,11 @@ impl Model {
     }
 }
 
-fn compile(description: RobotDescription, warnings: Vec<Warning>) -> Model {
+/// Compiles a validated description. Every derived quantity — each composed placement, each merged mass,
+/// mass centre and inertia, each body's inertia about its own frame and the robot's total mass — is checked
+/// finite: finite inputs can still overflow when combined (two masses of 1e308 kg, a mass centre 1e308 m
+/// away), and a non-finite model would give non-finite answers without an error.
+fn compile(description: RobotDescription, warnings: Vec<Warning>) -> Result<Model, GraphError> {
     let RobotDescription {
         name,
         source,
@@ -312,6 +316,17 @@ fn compile(description: RobotDescription, warnings: Vec<Warning>) -> Model {
         let child_link = link_index[joint.child.as_str()];
         let joint_frame = parent_link_placement.compose(&joint.origin);
         let link = &links[child_link];
+        if !joint_frame.is_finite() {
+            return Err(overflow(
+                &source,
+                format!("joint '{}' <origin>", joint.name),
+                format!(
+                    "its frame's placement in body '{}'",
+                    bodies[parent_body].name
+                ),
+                vector_text(&joint_frame.translation),
+            ));
+        }
         if joint.kind.is_movable() {
             let body = bodies.len();
             let motion_subspace = if joint.kind == JointKind::Prismatic {
@@ -349,6 +364,17 @@ fn compile(description: RobotDescription, warnings: Vec<Warning>) -> Model {
             let merged = link.inertial.expressed_in_parent(&joint_frame);
             let target = &mut bodies[parent_body];
             target.inertial = target.inertial.combined(&merged);
+            check_inertial(
+                &source,
+                &target.inertial,
+                || {
+                    format!(
+                        "link '{}' (welded to body '{}' by fixed joint '{}')",
+                        link.name, target.name, joint.name
+                    )
+                },
+                "merged",
+            )?;
             target.links.push(frames.len());
             frames.push(LinkFrame {
                 name: link.name.clone(),
@@ -358,6 +384,33 @@ fn compile(description: RobotDescription, warnings: Vec<Warning>) -> Model {
             });
             push_children(&mut stack, child_link, parent_body, joint_frame);
         }
+    }
+    let mut total_mass = 0.0;
+    for body in &bodies {
+        let element = || format!("link '{}'", body.name);
+        check_inertial(&source, &body.inertial, element, "body")?;
+        let about_frame = inertia_about_frame(&body.inertial);
+        if !about_frame.iter().all(|x| x.is_finite()) {
+            return Err(overflow(
+                &source,
+                element(),
+                "its inertia about the link frame, I_c + m (|c|² 1 - c cᵀ),".to_string(),
+                format!(
+                    "mass {} kg, mass centre {}",
+                    number_text(body.inertial.mass),
+                    vector_text(&body.inertial.com)
+                ),
+            ));
+        }
+        total_mass += body.inertial.mass;
+    }
+    if !total_mass.is_finite() {
+        return Err(overflow(
+            &source,
+            format!("robot '{name}'"),
+            "the total mass".to_string(),
+            format!("{} kg", number_text(total_mass)),
+        ));
     }
     let joint_lookup = model_joints
         .iter()
@@ -370,7 +423,7 @@ fn compile(description: RobotDescription, warnings: Vec<Warning>) -> Model {
         .map(|(i, f)| (f.name.clone(), i))
         .collect();
     let compiled = model_joints.iter().map(CompiledJoint::new).collect();
-    Model {
+    Ok(Model {
         name,
         source,
         bodies,
@@ -380,7 +433,80 @@ fn compile(description: RobotDescription, warnings: Vec<Warning>) -> Model {
         joint_lookup,
         link_lookup,
         warnings,
+    })
+}
+
+fn overflow(source: &str, element: String, quantity: String, detail: String) -> GraphError {
+    GraphError::Overflow {
+        file: source.to_string(),
+        element,
+        quantity,
+        detail,
     }
+}
+
+/// `[x, y, z]` for messages, each entry as [`number_text`] writes it.
+fn vector_text(v: &Vector3<f64>) -> String {
+    format!(
+        "[{}, {}, {}]",
+        number_text(v.x),
+        number_text(v.y),
+        number_text(v.z)
+    )
+}
+
+/// A number for messages: plain when moderate, in exponent form when huge or tiny (`1e200`, not 201
+/// digits).
+fn number_text(x: f64) -> String {
+    if x != 0.0 && x.is_finite() && !(1e-4..1e6).contains(&x.abs()) {
+        format!("{x:e}")
+    } else {
+        format!("{x}")
+    }
+}
+
+/// Checks the mass, mass centre and inertia of a body (`adjective`: `merged` or `body`) finite.
+fn check_inertial(
+    source: &str,
+    inertial: &Inertial,
+    element: impl Fn() -> String,
+    adjective: &str,
+) -> Result<(), GraphError> {
+    let quantity = |what: &str| format!("the {adjective} {what}");
+    if !inertial.mass.is_finite() {
+        return Err(overflow(
+            source,
+            element(),
+            quantity("mass"),
+            format!("{} kg", number_text(inertial.mass)),
+        ));
+    }
+    if !inertial.com.iter().all(|x| x.is_finite()) {
+        return Err(overflow(
+            source,
+            element(),
+            quantity("mass centre"),
+            vector_text(&inertial.com),
+        ));
+    }
+    if !inertial.inertia.iter().all(|x| x.is_finite()) {
+        let diagonal = inertial.inertia.diagonal();
+        return Err(overflow(
+            source,
+            element(),
+            quantity("inertia"),
+            format!("diagonal {}", vector_text(&diagonal)),
+        ));
+    }
+    Ok(())
+}
+
+/// The rotational inertia about the body frame's origin, `I_o = I_c + m (|c|² 1 - c cᵀ)` (parallel axis
+/// theorem): the largest number the rigid-body algorithms form from a body's inertial data.
+fn inertia_about_frame(inertial: &Inertial) -> nalgebra::Matrix3<f64> {
+    let c = inertial.com;
+    inertial.inertia
+        + inertial.mass * (nalgebra::Matrix3::identity() * c.dot(&c) - c * c.transpose())
 }
 
 #[cfg(test)]

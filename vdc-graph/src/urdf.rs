@@ -17,14 +17,62 @@ use crate::description::{
 use crate::error::GraphError;
 use crate::spatial::Transform;
 
-/// Reads and parses a URDF file. Errors name the file.
+/// Largest URDF file read, in bytes (64 MiB): a 20 000-link chain with full inertial data is about 12 MB.
+pub const MAX_URDF_BYTES: u64 = 64 << 20;
+
+/// Reads and parses a URDF file of at most [`MAX_URDF_BYTES`]. Errors name the file.
 pub fn read_urdf_file(path: &Path) -> Result<RobotDescription, GraphError> {
     let file = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|e| GraphError::Io {
+    let text = read_text_file(path, MAX_URDF_BYTES, "a URDF file").map_err(|e| GraphError::Io {
         file: file.clone(),
         message: e.to_string(),
     })?;
     parse_urdf(&text, &file)
+}
+
+/// Reads a UTF-8 text file of at most `limit` bytes with memory bounded by the limit, whatever the file
+/// is: a regular file, a pipe, or an endless device such as `/dev/zero`. `what` names the kind of file in
+/// the error, e.g. `the file is larger than 64 MiB (the limit of a URDF file)`.
+pub fn read_text_file(path: &Path, limit: u64, what: &str) -> std::io::Result<String> {
+    use std::io::Read;
+    let too_large = || {
+        std::io::Error::new(
+            std::io::ErrorKind::FileTooLarge,
+            format!(
+                "the file is larger than {} (the limit of {what})",
+                size_text(limit)
+            ),
+        )
+    };
+    let file = std::fs::File::open(path)?;
+    let declared = file.metadata().map(|m| m.len()).unwrap_or(0);
+    if declared > limit {
+        return Err(too_large());
+    }
+    let mut bytes = Vec::with_capacity(declared as usize);
+    file.take(limit + 1).read_to_end(&mut bytes)?;
+    if bytes.len() as u64 > limit {
+        return Err(too_large());
+    }
+    String::from_utf8(bytes).map_err(|e| {
+        std::io::Error::new(
+            std::io::ErrorKind::InvalidData,
+            format!(
+                "not UTF-8 text (invalid byte at offset {})",
+                e.utf8_error().valid_up_to()
+            ),
+        )
+    })
+}
+
+/// A size for messages: `64 MiB` when a whole number of mebibytes, else in bytes.
+fn size_text(bytes: u64) -> String {
+    const MIB: u64 = 1 << 20;
+    if bytes >= MIB && bytes.is_multiple_of(MIB) {
+        format!("{} MiB", bytes / MIB)
+    } else {
+        format!("{bytes} bytes")
+    }
 }
 
 /// Parses URDF text; `source` labels the text in error messages (a path, or e.g. `<string>`).
@@ -403,6 +451,22 @@ mod tests {
       <link name="b"/>
       <joint name="j" type="continuous"><parent link="a"/><child link="b"/><axis xyz="0 0 2"/></joint>
     </robot>"#;
+
+    #[test]
+    fn reading_is_bounded() {
+        let e = read_text_file(Path::new("/dev/zero"), 1 << 20, "a test file").unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "the file is larger than 1 MiB (the limit of a test file)"
+        );
+        let e = read_urdf_file(Path::new("/dev/zero"))
+            .unwrap_err()
+            .to_string();
+        assert_eq!(
+            e,
+            "/dev/zero: cannot read the file: the file is larger than 64 MiB (the limit of a URDF file)"
+        );
+    }
 
     #[test]
     fn texture_without_filename_is_dropped() {
