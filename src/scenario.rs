@@ -45,6 +45,18 @@ pub enum ScenarioError {
         /// What is wrong.
         message: String,
     },
+    /// A value that has the right type but cannot be used, with the line where its key is written.
+    #[error("{file}: line {line}: {key}: {message}")]
+    ValueAt {
+        /// The scenario file.
+        file: String,
+        /// The line of the key (from 1).
+        line: usize,
+        /// The key.
+        key: String,
+        /// What is wrong.
+        message: String,
+    },
     /// The robot named by the scenario is unusable.
     #[error("{file}: robot: {source}")]
     Robot {
@@ -219,8 +231,59 @@ impl Scenario {
             message: toml_message(&e, &text),
         })?;
         let base = path.parent().unwrap_or(Path::new("."));
-        build(raw, path, base)
+        build(raw, path, base).map_err(|e| with_line(e, &text))
     }
+}
+
+/// Adds the line of the key at fault to a value error, as every scenario error names its line.
+fn with_line(error: ScenarioError, text: &str) -> ScenarioError {
+    let ScenarioError::Value { file, key, message } = error else {
+        return error;
+    };
+    match key_line(text, &key) {
+        Some(line) => ScenarioError::ValueAt {
+            file,
+            line,
+            key,
+            message,
+        },
+        None => ScenarioError::Value { file, key, message },
+    }
+}
+
+/// The line (from 1) where the dotted `key` is written in the TOML `text`, or where its deepest written
+/// ancestor is (`joints.j1.k_body` falls back to the `[joints.j1]` header). Joint names may contain dots:
+/// at each level the longest written key that prefixes the rest is taken.
+fn key_line(text: &str, key: &str) -> Option<usize> {
+    let document = toml::de::DeTable::parse(text).ok()?;
+    let mut table = document.get_ref();
+    let mut rest = key;
+    let mut found = None;
+    loop {
+        let entry = table
+            .iter()
+            .filter(|(k, _)| {
+                let name: &str = k.get_ref();
+                rest == name
+                    || (rest.starts_with(name) && rest.as_bytes().get(name.len()) == Some(&b'.'))
+            })
+            .max_by_key(|(k, _)| k.get_ref().len());
+        let Some((name, value)) = entry else {
+            break;
+        };
+        found = Some(name.span().start);
+        let consumed = name.get_ref().len();
+        if consumed >= rest.len() {
+            break;
+        }
+        rest = &rest[consumed + 1..];
+        match value.get_ref() {
+            toml::de::DeValue::Table(inner) => table = inner,
+            _ => break,
+        }
+    }
+    let start = found?.min(text.len());
+    Some(text[..start].matches('\n').count() + 1)
 }
 
 /// The TOML error on one line: where (line and the text of that line, which names the key), then what.
