@@ -18,6 +18,7 @@
 //! | generalized velocity `V = [v; ω]` and force `F = [f; m]`, linear first, in the frame | [`SpatialVector`](prelude::SpatialVector) |
 //! | the force/velocity transformation **`^A U_B`**: `^A F = ^A U_B ^B F`, `^B V = ^A U_Bᵀ ^A V` | [`Transform::u_matrix`](prelude::Transform::u_matrix), applied without the matrix by [`Transform::force_to_parent`](prelude::Transform::force_to_parent) and [`Transform::velocity_to_child`](prelude::Transform::velocity_to_child); every U-matrix of a robot at `q` from [`Decomposition::u_matrices`](prelude::Decomposition::u_matrices) |
 //! | velocities root → tips, required velocities `V_r` and `d/dt V_r` | [`graph::kinematics`] |
+//! | a link's world placement, frame Jacobians `J` (6 × n, `[v; ω] = J q̇`), mass centre and its Jacobian | [`KinematicsWorkspace`](prelude::KinematicsWorkspace), [`JacobianFrame`](prelude::JacobianFrame), [`random_configuration`](prelude::random_configuration) |
 //! | forces tips → root, joint torques `τ = Sᵀ F`; an environment wrench at a cut | [`graph::propagation`], [`graph::external`]; on the plant and the controller, [`ExternalLoad`](prelude::ExternalLoad) ([`Plant::add_load`](prelude::Plant::add_load), [`VdcController::add_known_load`](prelude::VdcController::add_known_load)) |
 //! | a body's dynamics `M d/dt V + C(ω) V + G = F*` and its linear parameterization `Y θ` (Zhu's 13 or the 10 physical parameters) | [`dynamics::rigid_body`], [`Parameterization`](prelude::Parameterization) |
 //! | joint (actuator) dynamics `I_m q̈ + f(q̇) = τ - τ_a` | [`Actuator`](prelude::Actuator), [`FrictionModel`](prelude::FrictionModel) |
@@ -77,6 +78,9 @@ pub mod scenario;
 
 pub use vdc_dynamics as dynamics;
 pub use vdc_graph as graph;
+/// The linear-algebra crate of the API (vectors, matrices, Jacobians), re-exported: a program uses
+/// `vdc::nalgebra` and needs no dependency of its own, nor can it pick a mismatched version.
+pub use vdc_graph::nalgebra;
 
 /// Everything a program that builds, inspects, controls and simulates a robot needs, in one `use`.
 ///
@@ -119,8 +123,9 @@ pub mod prelude {
         mass_matrix, simulate, trajectories_by_name,
     };
     pub use vdc_graph::{
-        Arm, Body, Cut, CutSide, Decomposition, GraphError, Inertial, Joint, JointKind,
-        JointLimits, JointSpec, LinkFrame, Model, NamedTransform, RobotBuilder, RobotDescription,
-        SpatialVector, Subsystem, Transform, Warning,
+        Arm, Body, Cut, CutSide, Decomposition, GraphError, Inertial, JacobianFrame, Joint,
+        JointKind, JointLimits, JointSpec, KinematicsWorkspace, LinkFrame, Model, NamedTransform,
+        RobotBuilder, RobotDescription, SpatialVector, SplitMix64, Subsystem, Transform, Warning,
+        random_configuration, random_configuration_into,
     };
 }

@@ -1,6 +1,7 @@
 //! The real-time hot path allocates nothing once warmed up: inverse and forward dynamics, the VDC control
 //! step (adaptive and not, both parameterizations, formula, spline and constant trajectories), and one
-//! simulator control period (control step, certificate and plant integration).
+//! simulator control period (control step, certificate and plant integration), and the frame kinematics
+//! (placements, Jacobians, mass centre, random configurations).
 //!
 //! A counting global allocator (this test binary's own) counts the allocations each thread makes, so
 //! the tests can run in parallel.
@@ -122,6 +123,36 @@ fn inverse_and_forward_dynamics_allocate_nothing() {
             }
         });
         assert_eq!(count, 0, "{}: dynamics allocated", robot.model().name());
+    }
+}
+
+#[test]
+fn frame_kinematics_allocate_nothing() {
+    use vdc::graph::nalgebra::{Matrix3xX, Matrix6xX};
+    use vdc::graph::{JacobianFrame, KinematicsWorkspace, SplitMix64, random_configuration_into};
+    for model in robots() {
+        let n = model.dof();
+        let mut ws = KinematicsWorkspace::new(&model);
+        let mut jacobian = Matrix6xX::zeros(n);
+        let mut com_jacobian = Matrix3xX::zeros(n);
+        let mut rng = SplitMix64::new(5);
+        let mut q = vec![0.0; n];
+        let tip = model.frames().last().unwrap().name.clone();
+        let count = allocations(|| {
+            for _ in 0..4 {
+                random_configuration_into(&model, &mut rng, &mut q).unwrap();
+                ws.frame_placement(&model, &q, &tip).unwrap();
+                for frame in [0, model.frames().len() - 1] {
+                    for expressed in [JacobianFrame::WorldAligned, JacobianFrame::Local] {
+                        ws.frame_jacobian(&model, frame, expressed, &mut jacobian)
+                            .unwrap();
+                    }
+                }
+                ws.center_of_mass_jacobian(&model, &mut com_jacobian)
+                    .unwrap();
+            }
+        });
+        assert_eq!(count, 0, "{}: kinematics allocated", model.name());
     }
 }
 

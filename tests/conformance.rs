@@ -1,7 +1,7 @@
 //! Conformance against an independent oracle: every reference file in `tests/data/reference/` (computed
 //! by Pinocchio; see `tests/data/PROVENANCE.md`) is checked, sample by sample and joint by name, for
 //! inverse dynamics with and without gravity, the mass matrix, forward dynamics with and without armature,
-//! and the world pose of every link frame.
+//! the world pose of every link frame, frame Jacobians, and the mass centre with its Jacobian.
 
 use std::path::{Path, PathBuf};
 
@@ -227,4 +227,109 @@ fn link_poses_match_reference() {
             }
         }
     }
+}
+
+/// The kinematics a program asks for by name, against Pinocchio: every link's world placement in one call,
+/// its world-aligned Jacobian (`getFrameJacobian`, `LOCAL_WORLD_ALIGNED`; the reference lists the non-zero
+/// columns, every other column must be exactly zero), the mass centre of the moving bodies
+/// (`centerOfMass`) and its Jacobian (`jacobianCenterOfMass`). Largest error measured over the seven
+/// fixed-base files: 7.3e-16 · (1 + |value|) (the tolerance is the file's 1e-9 · (1 + |value|)).
+#[test]
+fn frame_kinematics_match_reference() {
+    use vdc::graph::nalgebra::{Matrix3xX, Matrix6xX};
+    use vdc::graph::{JacobianFrame, KinematicsWorkspace};
+    let mut worst: f64 = 0.0;
+    let mut close = |what: &str, ours: f64, theirs: f64| {
+        worst = worst.max((ours - theirs).abs() / (1.0 + theirs.abs()));
+        assert_close(what, ours, theirs);
+    };
+    for r in fixed_base_references() {
+        let model = &r.model;
+        let mut ws = KinematicsWorkspace::new(model);
+        let mut jacobian = Matrix6xX::zeros(model.dof());
+        let mut com_jacobian = Matrix3xX::zeros(model.dof());
+        let total_mass = r.data["total_mass"].as_f64().unwrap();
+        close(
+            &format!("{} total mass", r.file),
+            model.total_mass(),
+            total_mass,
+        );
+        for (s, sample) in r.data["samples"].as_array().unwrap().iter().enumerate() {
+            let q = by_name(&sample["q"], &r.names);
+            let jacobians = sample["frame_jacobians"].as_object().unwrap();
+            assert_eq!(
+                jacobians.len(),
+                model.frames().len(),
+                "{}: link count",
+                r.file
+            );
+            for (name, columns) in jacobians {
+                let what = format!("{} sample {s} link {name}", r.file);
+                let pose = ws.frame_placement(model, &q, name).unwrap();
+                let reference = &sample["frames"][name];
+                for i in 0..3 {
+                    close(
+                        &format!("{what} p[{i}]"),
+                        pose.translation[i],
+                        reference["p"][i].as_f64().unwrap(),
+                    );
+                }
+                let frame = model.frame_index(name).unwrap();
+                ws.frame_jacobian(model, frame, JacobianFrame::WorldAligned, &mut jacobian)
+                    .unwrap();
+                let columns = columns.as_object().unwrap();
+                for (j, joint) in r.names.iter().enumerate() {
+                    match columns.get(joint) {
+                        Some(column) => {
+                            for k in 0..6 {
+                                close(
+                                    &format!("{what} J[{k}][{joint}]"),
+                                    jacobian[(k, j)],
+                                    column[k].as_f64().unwrap(),
+                                );
+                            }
+                        }
+                        None => assert!(
+                            jacobian.column(j).iter().all(|&x| x == 0.0),
+                            "{what}: joint {joint} does not move the link, yet its column is {:?}",
+                            jacobian.column(j)
+                        ),
+                    }
+                }
+            }
+            let com = ws
+                .center_of_mass_jacobian(model, &mut com_jacobian)
+                .unwrap();
+            let what = format!("{} sample {s}", r.file);
+            for i in 0..3 {
+                close(
+                    &format!("{what} com[{i}]"),
+                    com[i],
+                    sample["com"][i].as_f64().unwrap(),
+                );
+            }
+            let reference = by_name_columns(&sample["com_jacobian"], &r.names);
+            for (j, joint) in r.names.iter().enumerate() {
+                for k in 0..3 {
+                    close(
+                        &format!("{what} com_jacobian[{k}][{joint}]"),
+                        com_jacobian[(k, j)],
+                        reference[j][k],
+                    );
+                }
+            }
+        }
+    }
+    eprintln!("largest relative error: {worst:.2e}");
+    assert!(worst > 0.0, "nothing was compared");
+}
+
+/// A joint-keyed object of 3-vectors, in our joint order.
+fn by_name_columns(map: &Value, names: &[String]) -> Vec<[f64; 3]> {
+    let obj = map.as_object().expect("a joint-keyed object");
+    assert_eq!(obj.len(), names.len(), "joint sets differ");
+    names
+        .iter()
+        .map(|n| std::array::from_fn(|k| obj[n][k].as_f64().unwrap()))
+        .collect()
 }

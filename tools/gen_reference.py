@@ -33,6 +33,16 @@ Per sample (all deterministic: the RNG seed is derived from the robot name):
   frames       world placement {R (3x3, row major), p} of every URDF link
                (Pinocchio BODY frames, fixed-joint child links included) after
                forwardKinematics + updateFramePlacements at q.
+  frame_jacobians   fixed base only: per URDF link, its frame Jacobian
+               (getFrameJacobian, LOCAL_WORLD_ALIGNED: rows [v; w], v the frame
+               origin's velocity and w the angular velocity, both in world
+               coordinates) as {joint: [vx, vy, vz, wx, wy, wz]} listing only
+               the joints whose column is not exactly zero (the joints between
+               the root and the link).
+  com          fixed base only: centerOfMass(q), the mass centre of every body
+               in world coordinates
+  com_jacobian fixed base only: jacobianCenterOfMass(q) as {joint: [3]}, every
+               joint listed.
 Vectors (tau, tau0, tau_in, ddq, ...) are dicts keyed by joint name too.
 
 Floating base (ref_<name>_floating.json): see the "base_convention" entry that
@@ -218,6 +228,22 @@ def sym(M):
     return np.triu(M) + np.triu(M, 1).T
 
 
+def kinematics_fields(model, data, joints, frames, q):
+    """Frame Jacobians (LOCAL_WORLD_ALIGNED), mass centre and its Jacobian at q (fixed base)."""
+    pin.computeJointJacobians(model, data, q)
+    pin.updateFramePlacements(model, data)
+    jac = {}
+    for fid, fname in frames:
+        J = pin.getFrameJacobian(model, data, fid, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
+        jac[fname] = {j["name"]: J[:, j["idx_v"]].tolist()
+                      for j in joints if np.any(J[:, j["idx_v"]] != 0.0)}
+    com = pin.centerOfMass(model, data, q).copy()
+    Jc = pin.jacobianCenterOfMass(model, data, q).copy()
+    return {"frame_jacobians": jac,
+            "com": com.tolist(),
+            "com_jacobian": {j["name"]: Jc[:, j["idx_v"]].tolist() for j in joints}}
+
+
 def generate(name, urdf, floating, n_samples, out_dir):
     if floating:
         model = pin.buildModelFromUrdf(urdf, pin.JointModelFreeFlyer())
@@ -268,6 +294,10 @@ def generate(name, urdf, floating, n_samples, out_dir):
             T = data.oMf[fid]
             fr[fname] = {"R": T.rotation.tolist(), "p": T.translation.tolist()}
 
+        extra = {}
+        if not floating:
+            extra = kinematics_fields(model, data, joints, frames, q)
+
         s = {"q": qd, "v": vd, "a": ad,
              "q_pinocchio": q.tolist(),
              "tau": vec_to_dict(joints, tau),
@@ -277,6 +307,7 @@ def generate(name, urdf, floating, n_samples, out_dir):
              "ddq": vec_to_dict(joints, ddq),
              "ddq_no_armature": vec_to_dict(joints, ddq_noarm),
              "frames": fr}
+        s.update(extra)
         if floating:
             iq = joints[0]["idx_q"]
             pos = q[iq:iq + 3]

@@ -250,6 +250,22 @@ pub enum GraphError {
         /// The name asked for.
         link: String,
     },
+    /// A joint value handed to an algorithm is NaN or infinite.
+    #[error("{what} of joint '{joint}' is {value}, not a finite number")]
+    NotFinite {
+        /// Which argument (`q`).
+        what: String,
+        /// The joint the value belongs to.
+        joint: String,
+        /// The value given.
+        value: f64,
+    },
+    /// A mass centre asked of bodies that have no mass.
+    #[error("robot '{robot}': the bodies that move have no mass, so they have no mass centre")]
+    Massless {
+        /// The robot's name.
+        robot: String,
+    },
     /// A value handed to an algorithm has the wrong length.
     #[error("{what}: expected {expected} values, got {found}")]
     WrongLength {

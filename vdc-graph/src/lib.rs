@@ -7,6 +7,8 @@
 //! cutting points directed from driving to driven — and exports it as text, JSON or Graphviz DOT.
 //! [`kinematics`] propagates velocities from the base to the tips and [`propagation`] carries forces back;
 //! [`external`] adds wrenches the environment applies (payloads, contacts) to that backward pass.
+//! [`frame_kinematics`] answers by name: the world placement of any link, frame Jacobians, the mass
+//! centre and its Jacobian, random configurations within the limits.
 //!
 //! ```
 //! let urdf = r#"<robot name="pendulum">
@@ -21,11 +23,16 @@
 //! assert_eq!(decomposition.arms().len(), 1);
 //! ```
 
+/// The linear-algebra crate of every vector and matrix in the API, re-exported so that a program needs no
+/// dependency of its own (and cannot pick a mismatched version).
+pub use nalgebra;
+
 pub mod builder;
 pub mod decomposition;
 pub mod description;
 pub mod error;
 pub mod external;
+pub mod frame_kinematics;
 pub mod kinematics;
 pub mod model;
 pub mod propagation;
@@ -38,5 +45,8 @@ pub use description::{
     Inertial, JointDescription, JointKind, JointLimits, LinkDescription, RobotDescription,
 };
 pub use error::{GraphError, Warning};
+pub use frame_kinematics::{
+    JacobianFrame, KinematicsWorkspace, SplitMix64, random_configuration, random_configuration_into,
+};
 pub use model::{Body, Joint, LinkFrame, Model};
 pub use spatial::{SpatialVector, Transform};

@@ -241,6 +241,11 @@ impl Model {
         Ok(values)
     }
 
+    /// The mass of the whole robot, every body (the root included), kg.
+    pub fn total_mass(&self) -> f64 {
+        self.bodies.iter().map(|b| b.inertial.mass).sum()
+    }
+
     /// The joint driving body `body` (`None` for the root, or for an index beyond the bodies).
     pub fn joint_of_body(&self, body: usize) -> Option<&Joint> {
         body.checked_sub(1).and_then(|j| self.joints.get(j))
