@@ -107,13 +107,13 @@ pub mod prelude {
     pub use vdc_dynamics::floating::{
         BaseState, FloatingWorkspace, floating_forward_dynamics, floating_inverse_dynamics,
     };
+    pub use vdc_dynamics::gains::{GainRule, LoopCheck, check_velocity_loop, velocity_loop_rate};
     pub use vdc_dynamics::robot::EARTH_GRAVITY;
     pub use vdc_dynamics::simulation::JointStatistics;
     pub use vdc_dynamics::trajectory::{
         ClosureTrajectory, ConstantTrajectory, DesiredState, ExpressionTrajectory, JointTrajectory,
         SampledTrajectory, TrajectoryError,
     };
-    pub use vdc_dynamics::tuning::velocity_loop_rate;
     pub use vdc_dynamics::{
         Actuator, BoundRule, ControllerSettings, DynamicsError, DynamicsWorkspace, ExternalLoad,
         ExternalWrenches, FrictionModel, JointGains, Parameterization, Plant, Robot,

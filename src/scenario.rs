@@ -11,8 +11,7 @@ use serde::Deserialize;
 use thiserror::Error;
 use vdc_dynamics::trajectory::{ConstantTrajectory, ExpressionTrajectory, JointTrajectory};
 use vdc_dynamics::{
-    Actuator, BoundRule, ControllerSettings, JointGains, Parameterization, Robot,
-    SimulationSettings,
+    Actuator, BoundRule, ControllerSettings, GainRule, Parameterization, Robot, SimulationSettings,
 };
 use vdc_graph::Model;
 
@@ -70,31 +69,6 @@ pub enum ScenarioError {
 /// Largest scenario file read, in bytes (16 MiB; real scenarios are a few kilobytes).
 pub const MAX_SCENARIO_BYTES: u64 = 16 << 20;
 
-/// Bandwidth (1/s) of the default body gain `K = bandwidth · diag(M_A)`.
-pub const DEFAULT_BODY_BANDWIDTH: f64 = 20.0;
-
-/// How the body gain K of the scenario is set.
-#[derive(Debug, Clone, Copy)]
-enum BodyGain {
-    /// The same diagonal for every body.
-    Absolute([f64; 6]),
-    /// `K = bandwidth · diag(M_A)`: mass for the linear entries, moments of inertia about the body frame's
-    /// origin for the angular ones.
-    Bandwidth(f64),
-}
-
-impl BodyGain {
-    fn for_body(&self, inertial: &vdc_graph::Inertial) -> [f64; 6] {
-        match *self {
-            BodyGain::Absolute(k) => k,
-            BodyGain::Bandwidth(b) => vdc_dynamics::named::body_gain_from_bandwidth(
-                &vdc_dynamics::rigid_body::RigidBodyInertia::new(inertial),
-                b,
-            ),
-        }
-    }
-}
-
 /// A diagonal gain given as one number or as its 6 entries.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(untagged)]
@@ -107,8 +81,11 @@ enum Gain6 {
 #[serde(deny_unknown_fields)]
 struct ControllerSection {
     lambda: Option<f64>,
+    joint_bandwidth: Option<f64>,
+    body_bandwidth: Option<f64>,
     k_joint: Option<f64>,
     k_body: Option<Gain6>,
+    /// The earlier name of `body_bandwidth`, still accepted.
     k_body_bandwidth: Option<f64>,
     parameterization: Option<String>,
     coulomb_smoothing: Option<f64>,
@@ -119,6 +96,7 @@ struct ControllerSection {
 #[serde(deny_unknown_fields)]
 struct AdaptationSection {
     enabled: Option<bool>,
+    bandwidth: Option<f64>,
     initial_fraction: Option<f64>,
     lower_fraction: Option<f64>,
     upper_fraction: Option<f64>,
@@ -196,6 +174,11 @@ pub struct Scenario {
     /// Per-parameter weights of every body's adaptation gain (`ρ_γ = weight_γ · rho_body`), one per body
     /// parameter, if the scenario gives them.
     pub rho_body_weights: Option<Vec<f64>>,
+    /// Joints that move no inertia at the initial configuration and were given an armature (the plant
+    /// and the controller's model alike; see [`vdc_dynamics::gains::armature_floors`]), with its value.
+    pub armature_floors: Vec<(String, f64)>,
+    /// The factor (≤ 1) by which the sampled-loop guard lowered the bandwidth gains.
+    pub gain_scale: f64,
 }
 
 impl Scenario {
@@ -210,7 +193,12 @@ impl Scenario {
         let p = controller.parameters_per_body();
         for (j, gains) in self.controller.gains.iter().enumerate() {
             for (k, w) in weights.iter().enumerate() {
-                controller.set_adaptation_gain(j * p + k, w * gains.rho_body)?;
+                // With the scale-free rule the weight scales the rule's own ρ of that parameter.
+                let base = match &self.controller.adaptation_gains {
+                    Some(rho) => rho[j * p + k],
+                    None => gains.rho_body,
+                };
+                controller.set_adaptation_gain(j * p + k, w * base)?;
             }
         }
         Ok(())
@@ -403,22 +391,57 @@ fn build(raw: ScenarioFile, path: &Path, base: &Path) -> Result<Scenario, Scenar
         }
     }
 
-    // Controller defaults.
+    // Controller: the gain rule of vdc_dynamics::gains, with the scenario's knobs and overrides.
     let c = &raw.controller;
-    let lambda = check.positive("controller.lambda", c.lambda.unwrap_or(10.0))?;
-    let k_joint = check.non_negative("controller.k_joint", c.k_joint.unwrap_or(50.0))?;
-    // K is either given (the same for every body) or scaled to each body's inertia by a bandwidth, which
-    // keeps the sampled loop well damped on robots whose links differ in mass by orders of magnitude.
-    let k_body_rule = match (&c.k_body, c.k_body_bandwidth) {
+    let default_rule = GainRule::default();
+    let body_bandwidth = match (c.body_bandwidth, c.k_body_bandwidth) {
         (Some(_), Some(_)) => {
             return Err(check.error(
                 "controller.k_body_bandwidth",
-                "give either k_body or k_body_bandwidth, not both",
+                "is the earlier name of body_bandwidth: give only one",
             ));
         }
-        (Some(g), None) => BodyGain::Absolute(check.gain6("controller.k_body", g)?),
-        (None, Some(b)) => BodyGain::Bandwidth(check.positive("controller.k_body_bandwidth", b)?),
-        (None, None) => BodyGain::Bandwidth(DEFAULT_BODY_BANDWIDTH),
+        (Some(b), None) => check.non_negative("controller.body_bandwidth", b)?,
+        (None, Some(b)) => check.non_negative("controller.k_body_bandwidth", b)?,
+        (None, None) => default_rule.body_bandwidth,
+    };
+    if c.k_body.is_some() && (c.body_bandwidth.is_some() || c.k_body_bandwidth.is_some()) {
+        return Err(check.error(
+            "controller.k_body",
+            "give either k_body or body_bandwidth, not both",
+        ));
+    }
+    if c.k_joint.is_some() && c.joint_bandwidth.is_some() {
+        return Err(check.error(
+            "controller.k_joint",
+            "give either k_joint or joint_bandwidth, not both",
+        ));
+    }
+    let lambda = match c.lambda {
+        Some(v) => Some(check.positive("controller.lambda", v)?),
+        None => None,
+    };
+    let a = &raw.adaptation;
+    let rule = GainRule {
+        joint_bandwidth: match c.joint_bandwidth {
+            Some(v) => check.non_negative("controller.joint_bandwidth", v)?,
+            None => default_rule.joint_bandwidth,
+        },
+        body_bandwidth,
+        lambda: lambda.unwrap_or(default_rule.lambda),
+        adaptation_bandwidth: match a.bandwidth {
+            Some(v) => check.non_negative("adaptation.bandwidth", v)?,
+            None => default_rule.adaptation_bandwidth,
+        },
+        ..default_rule
+    };
+    let k_joint = match c.k_joint {
+        Some(v) => Some(check.non_negative("controller.k_joint", v)?),
+        None => None,
+    };
+    let k_body = match &c.k_body {
+        Some(g) => Some(check.gain6("controller.k_body", g)?),
+        None => None,
     };
     let parameterization = match c.parameterization.as_deref() {
         None | Some("zhu13") => Parameterization::Zhu13,
@@ -430,10 +453,24 @@ fn build(raw: ScenarioFile, path: &Path, base: &Path) -> Result<Scenario, Scenar
             ));
         }
     };
-    let a = &raw.adaptation;
-    let rho = check.non_negative("adaptation.rho", a.rho.unwrap_or(1.0))?;
-    let rho_body = check.non_negative("adaptation.rho_body", a.rho_body.unwrap_or(rho))?;
-    let rho_joint = check.non_negative("adaptation.rho_joint", a.rho_joint.unwrap_or(rho))?;
+    if a.bandwidth.is_some() && (a.rho.is_some() || a.rho_body.is_some() || a.rho_joint.is_some()) {
+        return Err(check.error(
+            "adaptation.bandwidth",
+            "give either the bandwidth (the scale-free rule) or rho / rho_body / rho_joint, not both",
+        ));
+    }
+    let uniform_rho = match a.rho {
+        Some(v) => Some(check.non_negative("adaptation.rho", v)?),
+        None => None,
+    };
+    let rho_body = match a.rho_body.or(uniform_rho) {
+        Some(v) => Some(check.non_negative("adaptation.rho_body", v)?),
+        None => None,
+    };
+    let rho_joint = match a.rho_joint.or(uniform_rho) {
+        Some(v) => Some(check.non_negative("adaptation.rho_joint", v)?),
+        None => None,
+    };
     let bounds = BoundRule {
         initial_fraction: check.finite(
             "adaptation.initial_fraction",
@@ -485,8 +522,8 @@ fn build(raw: ScenarioFile, path: &Path, base: &Path) -> Result<Scenario, Scenar
             .unwrap_or(default_actuator.coulomb_smoothing),
     )?;
 
+    // Per joint: actuator, trajectory and initial state.
     let n = model.dof();
-    let mut gains = Vec::with_capacity(n);
     let mut actuators = Vec::with_capacity(n);
     let mut trajectories: Vec<Box<dyn JointTrajectory>> = Vec::with_capacity(n);
     let mut initial_q = Vec::with_capacity(n);
@@ -496,28 +533,6 @@ fn build(raw: ScenarioFile, path: &Path, base: &Path) -> Result<Scenario, Scenar
         let name = &joint.name;
         let section = raw.joints.get(name).unwrap_or(&empty);
         let key = |k: &str| format!("joints.{name}.{k}");
-        gains.push(JointGains {
-            lambda: match section.lambda {
-                Some(v) => check.positive(&key("lambda"), v)?,
-                None => lambda,
-            },
-            k_joint: match section.k_joint {
-                Some(v) => check.non_negative(&key("k_joint"), v)?,
-                None => k_joint,
-            },
-            k_body: match &section.k_body {
-                Some(g) => check.gain6(&key("k_body"), g)?,
-                None => k_body_rule.for_body(&model.bodies()[joint.child_body].inertial),
-            },
-            rho_body: match section.rho_body {
-                Some(v) => check.non_negative(&key("rho_body"), v)?,
-                None => rho_body,
-            },
-            rho_joint: match section.rho_joint {
-                Some(v) => check.non_negative(&key("rho_joint"), v)?,
-                None => rho_joint,
-            },
-        });
         actuators.push(Actuator {
             rotor_inertia: match section.rotor_inertia {
                 Some(v) => check.non_negative(&key("rotor_inertia"), v)?,
@@ -565,14 +580,72 @@ fn build(raw: ScenarioFile, path: &Path, base: &Path) -> Result<Scenario, Scenar
             .with_actuator(&name, actuator)
             .map_err(|e| check.error(&format!("joints.{name}"), e.to_string()))?;
     }
-    let controller = ControllerSettings {
-        gains,
+    // A joint that moves no inertia gets an armature (plant and controller model alike).
+    let (plant, armature_floors) = vdc_dynamics::gains::with_armature_floors(plant, &initial_q)
+        .map_err(|e| check.error("robot", e.to_string()))?;
+
+    let derived = vdc_dynamics::gains::derive_gains(&plant, &initial_q, control_rate, &rule)
+        .map_err(|e| check.error("controller", e.to_string()))?;
+    let mut controller = ControllerSettings {
         parameterization,
         adaptive: a.enabled.unwrap_or(true),
         bounds,
         coulomb_smoothing,
         viscous: c.viscous.unwrap_or(false),
+        ..derived.settings
     };
+    let columns = if controller.viscous { 3 } else { 2 };
+    controller.adaptation_gains = if rho_body.is_some() || rho_joint.is_some() {
+        None
+    } else {
+        Some(vdc_dynamics::gains::adaptation_gains(
+            &plant,
+            &derived.effective_inertias,
+            rule.lambda.min(control_rate / 50.0),
+            rule.adaptation_bandwidth,
+            parameterization,
+            controller.viscous,
+        ))
+    };
+    let p = parameterization.len();
+    let model = plant.model();
+    for (j, joint) in model.joints().iter().enumerate() {
+        let name = &joint.name;
+        let section = raw.joints.get(name).unwrap_or(&empty);
+        let key = |k: &str| format!("joints.{name}.{k}");
+        let gains = &mut controller.gains[j];
+        if let Some(v) = section.lambda.or(lambda) {
+            gains.lambda = check.positive(&key("lambda"), v)?;
+        }
+        if let Some(v) = section.k_joint {
+            gains.k_joint = check.non_negative(&key("k_joint"), v)?;
+        } else if let Some(v) = k_joint {
+            gains.k_joint = v;
+        }
+        if let Some(g) = &section.k_body {
+            gains.k_body = check.gain6(&key("k_body"), g)?;
+        } else if let Some(k) = k_body {
+            gains.k_body = k;
+        }
+        gains.rho_body = match section.rho_body {
+            Some(v) => check.non_negative(&key("rho_body"), v)?,
+            None => rho_body.unwrap_or(0.0),
+        };
+        gains.rho_joint = match section.rho_joint {
+            Some(v) => check.non_negative(&key("rho_joint"), v)?,
+            None => rho_joint.unwrap_or(0.0),
+        };
+        // A joint's own ρ replaces the rule's for its body's and its actuator's parameters.
+        if let Some(rho) = controller.adaptation_gains.as_mut() {
+            if section.rho_body.is_some() {
+                rho[j * p..(j + 1) * p].fill(gains.rho_body);
+            }
+            if section.rho_joint.is_some() {
+                let at = n * p + j * columns;
+                rho[at..at + columns].fill(gains.rho_joint);
+            }
+        }
+    }
     let name = raw.name.unwrap_or_else(|| {
         path.file_stem()
             .map(|s| s.to_string_lossy().into_owned())
@@ -594,5 +667,7 @@ fn build(raw: ScenarioFile, path: &Path, base: &Path) -> Result<Scenario, Scenar
             certify: true,
         },
         rho_body_weights,
+        armature_floors,
+        gain_scale: derived.scale,
     })
 }

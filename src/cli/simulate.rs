@@ -51,17 +51,29 @@ pub fn run(args: &SimulateArgs) -> Result<(), CliError> {
         std::mem::take(&mut scenario.trajectories),
     )?;
     scenario.apply_rho_weights(&mut controller)?;
-    // Warn before a run that the sampled velocity loop cannot hold (see vdc_dynamics::tuning).
-    let loop_rate = vdc_dynamics::tuning::velocity_loop_rate(
+    for (joint, armature) in &scenario.armature_floors {
+        eprintln!(
+            "note: {}: joint '{joint}' moves no inertia at the initial configuration: given an armature of {armature:.3e} (plant and controller model)",
+            scenario.file.display()
+        );
+    }
+    // Warn before a run that the sampled velocity loop cannot hold (see vdc_dynamics::gains).
+    let loop_check = vdc_dynamics::gains::check_velocity_loop(
         &scenario.plant,
         &scenario.controller,
         &scenario.initial_q,
     )?;
-    let loop_margin = loop_rate / scenario.simulation.control_rate;
+    let loop_margin = loop_check.rate / scenario.simulation.control_rate;
     if loop_margin > 1.0 {
         eprintln!(
-            "warning: {}: the velocity feedback (k_body, k_joint) acts at {loop_rate:.0} 1/s at the initial configuration, {loop_margin:.2} times the control rate; the sampled loop diverges above 2: lower the gains (or use controller.k_body_bandwidth) or raise control_rate",
-            scenario.file.display()
+            "warning: {}: the velocity feedback (k_body, k_joint) acts at {:.0} 1/s at the initial configuration, {loop_margin:.2} times the control rate (the sampled loop diverges above 2): {}",
+            scenario.file.display(),
+            loop_check.rate,
+            loop_check.advice(
+                &scenario.plant,
+                &scenario.controller,
+                scenario.simulation.control_rate
+            )
         );
     }
     let mut plant = Plant::new(

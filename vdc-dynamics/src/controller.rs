@@ -61,6 +61,10 @@ pub struct JointGains {
     pub rho_joint: f64,
 }
 
+/// Fixed numbers for one joint, blind to the robot's inertias: λ = 10/s, k_joint = 10 N·m·s/rad,
+/// k_body = 100 on all six entries, ρ = 1 for the body and the actuator parameters. A starting point for
+/// hand-tuning a known robot only: for any robot, [`ControllerSettings::from_model`] derives the gains
+/// from its inertias and the control rate (the rule of [`crate::gains`], the scenario's defaults).
 impl Default for JointGains {
     fn default() -> Self {
         Self {
@@ -88,6 +92,11 @@ pub struct ControllerSettings {
     pub coulomb_smoothing: f64,
     /// Add a viscous-friction column to the joint regressor.
     pub viscous: bool,
+    /// One adaptation gain ρ per parameter, in the order of [`VdcController::parameters`] (every body's
+    /// parameters, then every joint's actuator parameters), in place of each joint's `rho_body` and
+    /// `rho_joint`; `None` (the default of [`ControllerSettings::uniform`]) uses those two.
+    /// [`ControllerSettings::from_model`] fills it with the scale-free rule of [`crate::gains`].
+    pub adaptation_gains: Option<Vec<f64>>,
 }
 
 impl ControllerSettings {
@@ -100,6 +109,7 @@ impl ControllerSettings {
             bounds: BoundRule::default(),
             coulomb_smoothing: 0.0,
             viscous: false,
+            adaptation_gains: None,
         }
     }
 }
@@ -195,6 +205,29 @@ impl VdcController {
         let p = settings.parameterization.len();
         let actuator_columns = if settings.viscous { 3 } else { 2 };
         let total = n * (p + actuator_columns);
+        if let Some(rho) = &settings.adaptation_gains {
+            if rho.len() != total {
+                return Err(DynamicsError::InvalidParameter {
+                    what: "adaptation_gains".to_string(),
+                    message: format!(
+                        "needs one gain per parameter ({total} for {n} joints with {p} body and {actuator_columns} actuator parameters each), got {}",
+                        rho.len()
+                    ),
+                });
+            }
+            if let Some(bad) = rho.iter().find(|x| !(x.is_finite() && **x >= 0.0)) {
+                return Err(DynamicsError::InvalidParameter {
+                    what: "adaptation_gains".to_string(),
+                    message: format!("{bad} must be finite and non-negative"),
+                });
+            }
+        }
+        let rho_of = |index: usize, uniform: f64| {
+            settings
+                .adaptation_gains
+                .as_ref()
+                .map_or(uniform, |rho| rho[index])
+        };
         let mut parameters = ProjectedEstimates::with_capacity(total);
         let mut nominal = Vec::with_capacity(total);
         for (b, inertia) in robot.inertias().iter().enumerate().skip(1) {
@@ -206,7 +239,7 @@ impl VdcController {
             let rho = settings.gains[b - 1].rho_body;
             for (value, margin) in theta.iter().zip(margins) {
                 let (initial, lo, hi) = settings.bounds.apply(*value, margin);
-                parameters.push(initial, lo, hi, rho);
+                parameters.push(initial, lo, hi, rho_of(nominal.len(), rho));
                 nominal.push(*value);
             }
         }
@@ -219,7 +252,7 @@ impl VdcController {
             for value in values {
                 // Actuator parameters are physically non-negative: never let the estimate go below 0.
                 let (initial, lo, hi) = settings.bounds.apply(value, 1e-3 * value.abs().max(1e-3));
-                parameters.push(initial, lo.max(0.0), hi, rho);
+                parameters.push(initial, lo.max(0.0), hi, rho_of(nominal.len(), rho));
                 nominal.push(value);
             }
         }

@@ -14,7 +14,8 @@ use vdc_graph::spatial::{SpatialVector, Transform, angular, linear, spatial};
 use crate::actuator::Actuator;
 use crate::error::DynamicsError;
 use crate::inverse_dynamics::{
-    DynamicsWorkspace, check_joint_values, check_output, friction, root_acceleration, specialized,
+    DynamicsWorkspace, check_joint_values, check_output, friction, friction_slope,
+    root_acceleration, specialized,
 };
 use crate::rigid_body::RigidBodyInertia;
 use crate::robot::Robot;
@@ -341,6 +342,26 @@ pub fn forward_dynamics(
     tau: &[f64],
     qdd: &mut [f64],
 ) -> Result<(), DynamicsError> {
+    forward_dynamics_implicit(robot, ws, q, qd, tau, 0.0, qdd)
+}
+
+/// [`forward_dynamics`] with the joint friction treated linearly implicitly over a step of length `h`
+/// (s): the accelerations solve `(M + h B) q̈ = τ - f(q̇) - c(q, q̇)`, where `B = diag(∂f/∂q̇)` is the
+/// slope of each joint's friction law at `q̇` (viscous `b` plus the smoothed Coulomb slope
+/// `k_c/ε · sech²(q̇/ε)`). This is one implicit-Euler step of the friction folded into the acceleration,
+/// so a friction slope far above what an explicit step resolves (`h B / D ≫ 1` on a light link) damps
+/// instead of diverging; the cost is an armature of `h B` added for the step, which vanishes as `h → 0`.
+/// `B` is diagonal, so it enters the articulated-body algorithm exactly as an armature does. `h = 0` is
+/// the plain forward dynamics.
+pub fn forward_dynamics_implicit(
+    robot: &Robot,
+    ws: &mut DynamicsWorkspace,
+    q: &[f64],
+    qd: &[f64],
+    tau: &[f64],
+    h: f64,
+    qdd: &mut [f64],
+) -> Result<(), DynamicsError> {
     check_joint_values(robot, "q", q)?;
     check_joint_values(robot, "qd", qd)?;
     check_joint_values(robot, "tau", tau)?;
@@ -363,7 +384,7 @@ pub fn forward_dynamics(
     for (j, joint) in joints.iter().enumerate().rev() {
         let d = specialized!(
             joint.class,
-            inward(joint, j, &actuators[j], tau[j], qd[j], ws)
+            inward(joint, j, &actuators[j], tau[j], qd[j], h, ws)
         );
         if d <= 0.0 || !d.is_finite() {
             return Err(DynamicsError::SingularInertia {
@@ -377,6 +398,71 @@ pub fn forward_dynamics(
         qdd[j] = specialized!(joint.class, accelerate(joint, j, ws));
     }
     Ok(())
+}
+
+/// The effective inertia `D_j = S_jᵀ I^A_j S_j + I_m,j` of every joint at configuration `q`: what the joint's
+/// own effort accelerates when every joint outboard of it is free and every joint inboard is held (the
+/// articulated-body inertia about its axis, kg·m² or kg), written into `out` in model order. O(n), from the
+/// tip-to-root pass of the articulated-body algorithm. A joint that moves no inertia gets 0 and passes
+/// nothing to its parent (its subtree then counts as rigidly attached), so this never fails on a massless
+/// link.
+pub fn effective_joint_inertias(
+    robot: &Robot,
+    ws: &mut DynamicsWorkspace,
+    q: &[f64],
+    out: &mut [f64],
+) -> Result<(), DynamicsError> {
+    check_joint_values(robot, "q", q)?;
+    check_output(robot, "effective inertias", out)?;
+    ws.check_fits(robot)?;
+    let joints = robot.model().compiled_joints();
+    let inertias = robot.inertias();
+    for (j, joint) in joints.iter().enumerate() {
+        let b = j + 1;
+        ws.placements[b] = specialized!(joint.class, placement_of(joint, q[j]));
+        ws.articulated[b].set_rigid(&inertias[b]);
+    }
+    for (j, joint) in joints.iter().enumerate().rev() {
+        out[j] = specialized!(
+            joint.class,
+            articulated_about_axis(joint, j, &robot.actuators()[j], ws)
+        );
+    }
+    Ok(())
+}
+
+#[inline(always)]
+fn placement_of<const C: u8>(joint: &CompiledJoint, q: f64) -> Transform {
+    joint.placement_as(JointClass::from_code(C), q)
+}
+
+/// One tip-to-root step of [`effective_joint_inertias`]: `D_j`, and the reduced inertia carried to the
+/// parent (`I^A - u uᵀ / D` with `u = I^A S`, skipped when `D` is not positive).
+#[inline(always)]
+fn articulated_about_axis<const C: u8>(
+    joint: &CompiledJoint,
+    j: usize,
+    actuator: &Actuator,
+    ws: &mut DynamicsWorkspace,
+) -> f64 {
+    let class = JointClass::from_code(C);
+    let b = j + 1;
+    let (before, from_b) = ws.articulated.split_at_mut(b);
+    let ia = &mut from_b[0];
+    let u = ia.mul_subspace(class, joint);
+    let d = joint.project_as(class, &u) + actuator.rotor_inertia;
+    let p = joint.parent;
+    if p == 0 {
+        return d.max(0.0);
+    }
+    // A relative threshold: round-off leaves a massless joint's D at ~1e-16 of its subtree's inertia.
+    let scale = ia.a.xx + ia.a.yy + ia.a.zz + ia.c.xx + ia.c.yy + ia.c.zz;
+    if d > 1e-12 * scale && d > 0.0 {
+        let u_over_d = u * (1.0 / d);
+        ia.reduce(&u, &u_over_d);
+    }
+    before[p].add_transformed(ia, &ws.placements[b], class);
+    d.max(0.0)
 }
 
 /// Pass 1 for joint `j` of class `C`.
@@ -413,6 +499,7 @@ fn inward<const C: u8>(
     actuator: &Actuator,
     tau: f64,
     qd: f64,
+    h: f64,
     ws: &mut DynamicsWorkspace,
 ) -> f64 {
     let class = JointClass::from_code(C);
@@ -421,7 +508,10 @@ fn inward<const C: u8>(
     let (before, from_b) = ws.articulated.split_at_mut(b);
     let ia = &mut from_b[0];
     let u = ia.mul_subspace(class, joint);
-    let d = joint.project_as(class, &u) + actuator.rotor_inertia;
+    let mut d = joint.project_as(class, &u) + actuator.rotor_inertia;
+    if h > 0.0 {
+        d += h * friction_slope(actuator, qd);
+    }
     if d <= 0.0 || !d.is_finite() {
         return d;
     }

@@ -139,6 +139,23 @@ pub(crate) fn check_joint_values(
     }
 }
 
+/// `∂f/∂q̇` of the actuator's friction law at `q̇`: `b + k_c/ε · sech²(q̇/ε)` (the exact `sign` law
+/// contributes only `b`: its slope is a step, not a stiffness).
+#[inline]
+pub(crate) fn friction_slope(actuator: &Actuator, qd: f64) -> f64 {
+    if actuator.coulomb == 0.0 || actuator.coulomb_smoothing <= 0.0 {
+        return actuator.viscous;
+    }
+    let x = qd / actuator.coulomb_smoothing;
+    let slope = if x.abs() >= 20.0 {
+        0.0
+    } else {
+        let c = x.cosh();
+        actuator.coulomb / (actuator.coulomb_smoothing * c * c)
+    };
+    actuator.viscous + slope
+}
+
 /// Friction torque `k_c σ(q̇) + b q̇`, skipping the Coulomb shape when there is no Coulomb friction, and
 /// its `tanh` where the smoothed shape is saturated: for `|q̇/ε| ≥ 20`, `1 - tanh < 10⁻¹⁷`, so `tanh` is
 /// exactly ±1 in double precision.

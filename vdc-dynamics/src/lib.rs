@@ -9,6 +9,7 @@ pub mod error;
 pub mod external;
 pub mod floating;
 pub mod forward_dynamics;
+pub mod gains;
 pub mod inverse_dynamics;
 pub mod named;
 pub mod plant;
@@ -17,7 +18,6 @@ pub mod rigid_body;
 pub mod robot;
 pub mod simulation;
 pub mod trajectory;
-pub mod tuning;
 
 pub use actuator::{Actuator, FrictionModel};
 pub use adaptation::{BoundRule, ProjectedEstimates};
@@ -28,6 +28,7 @@ pub use external::{
     inverse_dynamics_with_external,
 };
 pub use forward_dynamics::forward_dynamics;
+pub use gains::{GainRule, LoopCheck, ModelGains, check_velocity_loop, derive_gains};
 pub use inverse_dynamics::{DynamicsWorkspace, inverse_dynamics, mass_matrix};
 pub use named::{body_gain_from_bandwidth, trajectories_by_name};
 pub use plant::Plant;

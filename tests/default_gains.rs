@@ -1,0 +1,160 @@
+//! Any robot under VDC with the defaults: a scenario that names only the robot, the run and a sinusoid
+//! per joint (no `[controller]`, no `[actuators]`) tracks on every robot of the repository — gravity on,
+//! 4 s at 1 kHz — once with the nominal estimates and once adaptive from half of them.
+//!
+//! The sinusoids stay inside each joint's limits: centre at the middle of the range, amplitude a quarter
+//! of it (at most 0.3 rad or 0.05 m), a period of its own per joint. The tail error (last 2 s) of every
+//! joint must stay below 1e-2 rad (the bound; the measured figures are in each test's message).
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use vdc::prelude::*;
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// The sinusoid of joint `index`, inside its limits.
+fn sinusoid(joint: &Joint, index: usize) -> String {
+    let (centre, amplitude) = match (&joint.limits, joint.kind) {
+        (Some(l), kind) => {
+            let cap = if kind == JointKind::Prismatic {
+                0.05
+            } else {
+                0.3
+            };
+            (
+                0.5 * (l.lower + l.upper),
+                (0.25 * (l.upper - l.lower)).min(cap),
+            )
+        }
+        (None, _) => (0.0, 0.3),
+    };
+    let period = 3.0 + 0.37 * (index % 7) as f64;
+    let phase = 0.9 * index as f64;
+    format!("{centre:.6} + {amplitude:.6} * sin(2 * pi * t / {period:.3} + {phase:.3})")
+}
+
+/// Writes the scenario next to nowhere in particular: robot by absolute path, no gains, no actuators.
+fn write_scenario(robot: &Path, adaptive_half: bool, tag: &str) -> PathBuf {
+    let model = Model::from_urdf_file(robot).unwrap();
+    let mut text = String::new();
+    writeln!(text, "robot = {:?}", robot.display().to_string()).unwrap();
+    writeln!(
+        text,
+        "duration = 4.0\ncontrol_rate = 1000.0\ngravity = [0.0, 0.0, -9.81]"
+    )
+    .unwrap();
+    if adaptive_half {
+        writeln!(text, "[adaptation]\ninitial_fraction = 0.5").unwrap();
+    } else {
+        writeln!(text, "[adaptation]\nenabled = false").unwrap();
+    }
+    for (i, joint) in model.joints().iter().enumerate() {
+        writeln!(
+            text,
+            "[joints.{:?}]\ndesired = {:?}",
+            joint.name,
+            sinusoid(joint, i)
+        )
+        .unwrap();
+    }
+    let dir = std::env::temp_dir().join(format!("vdc-default-gains-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join(format!(
+        "{tag}-{}.toml",
+        if adaptive_half { "adaptive" } else { "nominal" }
+    ));
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+/// Runs the scenario through the same path as `vdc simulate`; returns the worst tail error and its joint.
+fn run(path: &Path) -> (f64, String) {
+    let mut scenario = Scenario::load(path).unwrap_or_else(|e| panic!("{e}"));
+    scenario.simulation.certify = false;
+    let model = scenario.plant.model().clone();
+    let mut controller = VdcController::new(
+        scenario.plant.clone(),
+        scenario.controller.clone(),
+        std::mem::take(&mut scenario.trajectories),
+    )
+    .unwrap();
+    let mut plant = Plant::new(
+        scenario.plant.clone(),
+        &scenario.initial_q,
+        &scenario.initial_qd,
+    )
+    .unwrap();
+    let summary = simulate(
+        &mut plant,
+        &mut controller,
+        &scenario.simulation,
+        &mut |_| {},
+    )
+    .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let (j, worst) = summary
+        .joints
+        .iter()
+        .enumerate()
+        .max_by(|a, b| a.1.max_abs_error_tail.total_cmp(&b.1.max_abs_error_tail))
+        .unwrap();
+    (worst.max_abs_error_tail, model.joints()[j].name.clone())
+}
+
+fn tracks_with_the_defaults(robot: &str) {
+    let path = root().join(robot);
+    let tag = path.file_stem().unwrap().to_string_lossy().into_owned()
+        + &path
+            .parent()
+            .unwrap()
+            .file_name()
+            .unwrap()
+            .to_string_lossy();
+    for adaptive in [false, true] {
+        let scenario = write_scenario(&path, adaptive, &tag);
+        let (worst, joint) = run(&scenario);
+        eprintln!("{robot} adaptive={adaptive}: worst tail error {worst:.3e} (joint '{joint}')");
+        assert!(
+            worst < 1e-2,
+            "{robot} (adaptive from half: {adaptive}): tail error {worst:.3e} rad at joint '{joint}'"
+        );
+        let _ = std::fs::remove_file(&scenario);
+    }
+}
+
+#[test]
+fn panda() {
+    tracks_with_the_defaults("tests/data/urdf/panda.urdf");
+}
+
+#[test]
+fn ur5() {
+    tracks_with_the_defaults("tests/data/urdf/ur5_robot.urdf");
+}
+
+#[test]
+fn tiago() {
+    tracks_with_the_defaults("tests/data/urdf/tiago.urdf");
+}
+
+#[test]
+fn romeo() {
+    tracks_with_the_defaults("tests/data/urdf/romeo.urdf");
+}
+
+#[test]
+fn dual_arm_3link() {
+    tracks_with_the_defaults("robots/dual_arm_3link/robot.urdf");
+}
+
+#[test]
+fn quad_arm_torso() {
+    tracks_with_the_defaults("robots/quad_arm_torso/robot.urdf");
+}
+
+#[test]
+fn legged_manipulator() {
+    tracks_with_the_defaults("robots/legged_manipulator/robot.urdf");
+}

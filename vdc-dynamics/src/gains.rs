@@ -1,0 +1,720 @@
+//! Gains from the model and the control rate: the one rule behind every default gain of the controller
+//! (the scenario's and the library's), and the check of the sampled velocity loop that goes with it.
+//!
+//! # The rule
+//!
+//! Every velocity gain is an inertia times a bandwidth, so that `gain / inertia` — what decides how fast
+//! the error decays and whether the sampled loop holds — is the same on a 30 g finger and a 20 kg torso:
+//!
+//! - joint `j`: `k_a = joint_bandwidth · D_j`, with `D_j = S_jᵀ I^A_j S_j + I_m` the joint's effective
+//!   inertia at the initial configuration: the articulated-body inertia about its axis (what the joint's
+//!   own effort accelerates with the joints outboard free) plus its rotor inertia, computed in O(n) by the
+//!   tip-to-root pass of the articulated-body algorithm ([`effective_joint_inertias`]);
+//! - body `b`: `K_b = body_bandwidth · diag(M_A)` (mass for the linear entries, moments of inertia about
+//!   the body frame's origin for the angular ones);
+//! - `λ = min(lambda, control_rate / 50)`: the position loop sits well inside the velocity loop and far
+//!   below the sampled-loop limit `2 · control_rate`;
+//! - the sampled-loop guard: the velocity feedback acts on the joint velocities at the rate
+//!   `a = λ_max(M⁻¹ D)` (see [`check_velocity_loop`]); if the bandwidth gains give `a` above
+//!   `loop_fraction · control_rate`, every one of them is scaled down by the same factor to meet it. The
+//!   defaults therefore never exceed the limit, whatever the robot's geometry.
+//! - adaptation: each parameter's ρ makes its estimate converge at `adaptation_bandwidth` in the
+//!   linearised error dynamics `M ë + K ė + ρ Y Yᵀ e = 0`, i.e. `ρ_γ = β² M / |Y_γ|²` with the
+//!   regressor's size taken from gravity (`a_g = max(|g|, 1 m/s²)`) and the body's radius of gyration
+//!   `L = sqrt(tr I_O / 2m)`: `ρ = β² m / a_g²` for the mass, `β² m L² / a_g²` for the first moments,
+//!   `β² m L⁴ / a_g²` for the second moments. A joint's rotor inertia, Coulomb and viscous parameters get
+//!   `β² D_j / λ⁴`, `β² D_j` and `β² D_j / λ²` (regressor sizes `λ²`, 1 and `λ` for a unit error). The rule
+//!   is scale-free: halving every length or mass leaves each estimate's relative rate unchanged.
+//!
+//! # Joints that move no inertia
+//!
+//! A joint whose effective inertia is zero (a massless sensor frame, a link of mass 0 with zero inertia,
+//! a wheel whose mass sits on its axis) has no defined acceleration. [`armature_floors`] gives every such
+//! joint a rotor inertia (armature) of `ARMATURE_FLOOR_RATIO · max_j D_j`; the scenario applies it to the
+//! plant and to the controller's model alike, and says so. Its gains then follow from that floor, so it
+//! is neither a division by zero nor a loop faster than the rest.
+
+use vdc_graph::kinematics::{propagate_velocities, update_placements};
+use vdc_graph::propagation::{back_propagate_forces, joint_efforts};
+use vdc_graph::spatial::{SpatialVector, Transform};
+
+use crate::actuator::Actuator;
+use crate::controller::{ControllerSettings, JointGains, Parameterization};
+use crate::error::DynamicsError;
+use crate::forward_dynamics::{effective_joint_inertias as articulated_inertias, forward_dynamics};
+use crate::inverse_dynamics::DynamicsWorkspace;
+use crate::rigid_body::RigidBodyInertia;
+use crate::robot::Robot;
+
+/// A joint moving less than this fraction of the robot's largest effective inertia gets an armature of
+/// that size ([`armature_floors`]). Far below any real actuator (a 30 g finger moves ~1e-6 of a humanoid
+/// torso's inertia), far above round-off.
+pub const ARMATURE_FLOOR_RATIO: f64 = 1e-8;
+
+/// The knobs of the gain rule (module documentation). Every field has a default that works on any
+/// robot; the bandwidths are upper bounds that the sampled-loop guard may lower.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GainRule {
+    /// Joint bandwidth (1/s): `k_a = joint_bandwidth · D_j`. Default 20.
+    pub joint_bandwidth: f64,
+    /// Body bandwidth (1/s): `K = body_bandwidth · diag(M_A)`. Default 20.
+    pub body_bandwidth: f64,
+    /// λ (1/s) of the required joint rate, capped at `control_rate / 50`. Default 10.
+    pub lambda: f64,
+    /// Adaptation bandwidth β (1/s) of the scale-free ρ rule. Default 60: on the seven robots of the
+    /// repository, adaptive from half the true parameters, the worst tail error was 8.5e-3 rad at 30,
+    /// 3.8e-3 at 60, 3.0e-3 at 100, and the estimates oscillated (2-3e-2) at 300.
+    pub adaptation_bandwidth: f64,
+    /// The bandwidth gains are scaled down until the velocity loop acts at most at this fraction of the
+    /// control rate (the sampled loop diverges at 2). Default 0.25.
+    pub loop_fraction: f64,
+}
+
+impl Default for GainRule {
+    fn default() -> Self {
+        Self {
+            joint_bandwidth: 20.0,
+            body_bandwidth: 20.0,
+            lambda: 10.0,
+            adaptation_bandwidth: 60.0,
+            loop_fraction: 0.25,
+        }
+    }
+}
+
+impl GainRule {
+    fn validate(&self) -> Result<(), DynamicsError> {
+        let fields = [
+            ("joint_bandwidth", self.joint_bandwidth),
+            ("body_bandwidth", self.body_bandwidth),
+            ("lambda", self.lambda),
+            ("adaptation_bandwidth", self.adaptation_bandwidth),
+            ("loop_fraction", self.loop_fraction),
+        ];
+        for (what, value) in fields {
+            let ok = value.is_finite()
+                && if what == "lambda" || what == "loop_fraction" {
+                    value > 0.0
+                } else {
+                    value >= 0.0
+                };
+            if !ok {
+                return Err(DynamicsError::InvalidParameter {
+                    what: what.to_string(),
+                    message: format!(
+                        "{value} must be finite and non-negative (lambda and loop_fraction positive)"
+                    ),
+                });
+            }
+        }
+        Ok(())
+    }
+}
+
+/// What [`derive_gains`] produced, with the quantities it derived them from.
+#[derive(Debug, Clone)]
+pub struct ModelGains {
+    /// The controller settings: gains per joint and per-parameter adaptation gains.
+    pub settings: ControllerSettings,
+    /// `D_j` per joint at the configuration used (rotor inertia included), kg·m² or kg.
+    pub effective_inertias: Vec<f64>,
+    /// The factor (≤ 1) the sampled-loop guard applied to the bandwidth gains.
+    pub scale: f64,
+    /// The velocity loop with the derived gains.
+    pub loop_check: LoopCheck,
+}
+
+/// The effective inertia `D_j` of every joint at `q`, rotor inertia included (O(n); see
+/// [`crate::forward_dynamics::effective_joint_inertias`]).
+pub fn effective_joint_inertias(robot: &Robot, q: &[f64]) -> Result<Vec<f64>, DynamicsError> {
+    let mut ws = DynamicsWorkspace::new(robot);
+    let mut out = vec![0.0; robot.dof()];
+    articulated_inertias(robot, &mut ws, q, &mut out)?;
+    Ok(out)
+}
+
+/// The armature each joint needs on top of its rotor inertia so that its effective inertia at `q` is at
+/// least `ARMATURE_FLOOR_RATIO · max_j D_j` (0 for every joint that already moves that much). An error
+/// when the whole robot moves no inertia at all.
+pub fn armature_floors(robot: &Robot, q: &[f64]) -> Result<Vec<f64>, DynamicsError> {
+    let d = effective_joint_inertias(robot, q)?;
+    let largest = d.iter().fold(0.0f64, |m, x| m.max(*x));
+    if robot.dof() > 0 && !(largest > 0.0 && largest.is_finite()) {
+        return Err(DynamicsError::InvalidParameter {
+            what: format!("robot '{}'", robot.model().name()),
+            message: "no joint moves any inertia (every link has mass 0): give the links inertial data or the joints a rotor_inertia".to_string(),
+        });
+    }
+    let floor = ARMATURE_FLOOR_RATIO * largest;
+    Ok(d.iter().map(|x| (floor - x).max(0.0)).collect())
+}
+
+/// `robot` with [`armature_floors`] added to its actuators' rotor inertias; also returns the joints that
+/// got one, with the armature added.
+pub fn with_armature_floors(
+    robot: Robot,
+    q: &[f64],
+) -> Result<(Robot, Vec<(String, f64)>), DynamicsError> {
+    let floors = armature_floors(&robot, q)?;
+    let mut robot = robot;
+    let mut raised = Vec::new();
+    for (j, extra) in floors.iter().enumerate() {
+        if *extra > 0.0 {
+            let name = robot.model().joints()[j].name.clone();
+            let actuator = Actuator {
+                rotor_inertia: robot.actuators()[j].rotor_inertia + extra,
+                ..robot.actuators()[j]
+            };
+            robot = robot.with_actuator(&name, actuator)?;
+            raised.push((name, *extra));
+        }
+    }
+    Ok((robot, raised))
+}
+
+/// The body gain `K = bandwidth · diag(M_A)`.
+pub fn body_gain(inertia: &RigidBodyInertia, bandwidth: f64) -> [f64; 6] {
+    let m = inertia.matrix();
+    std::array::from_fn(|i| bandwidth * m[(i, i)].max(0.0))
+}
+
+/// The controller settings the rule gives for `robot` started at `q0` and controlled at `control_rate`
+/// (Hz): the defaults of the scenario and of [`ControllerSettings::from_model`]. The robot's joints must
+/// all move some inertia at `q0` (see [`with_armature_floors`]).
+pub fn derive_gains(
+    robot: &Robot,
+    q0: &[f64],
+    control_rate: f64,
+    rule: &GainRule,
+) -> Result<ModelGains, DynamicsError> {
+    rule.validate()?;
+    if !(control_rate.is_finite() && control_rate > 0.0) {
+        return Err(DynamicsError::InvalidParameter {
+            what: "control_rate".to_string(),
+            message: format!("{control_rate} Hz must be positive and finite"),
+        });
+    }
+    let d = effective_joint_inertias(robot, q0)?;
+    let lambda = rule.lambda.min(control_rate / 50.0);
+    let gains: Vec<JointGains> = d
+        .iter()
+        .zip(robot.inertias().iter().skip(1))
+        .map(|(dj, inertia)| JointGains {
+            lambda,
+            k_joint: rule.joint_bandwidth * dj,
+            k_body: body_gain(inertia, rule.body_bandwidth),
+            rho_body: 0.0,
+            rho_joint: 0.0,
+        })
+        .collect();
+    let mut settings = ControllerSettings {
+        gains,
+        ..ControllerSettings::uniform(0, JointGains::default())
+    };
+    let mut loop_check = check_velocity_loop(robot, &settings, q0)?;
+    let limit = rule.loop_fraction * control_rate;
+    let mut scale = 1.0;
+    if loop_check.rate > limit {
+        scale = limit / loop_check.rate;
+        for g in &mut settings.gains {
+            g.k_joint *= scale;
+            g.k_body.iter_mut().for_each(|k| *k *= scale);
+        }
+        loop_check.rate *= scale;
+    }
+    settings.adaptation_gains = Some(adaptation_gains(
+        robot,
+        &d,
+        lambda,
+        rule.adaptation_bandwidth,
+        settings.parameterization,
+        settings.viscous,
+    ));
+    Ok(ModelGains {
+        settings,
+        effective_inertias: d,
+        scale,
+        loop_check,
+    })
+}
+
+/// The scale-free adaptation gains (module documentation), one per controller parameter in the order of
+/// [`crate::VdcController::parameters`]: the body parameters of every body, then the actuator
+/// parameters (`I_m`, `k_c` (, `b`)) of every joint.
+pub fn adaptation_gains(
+    robot: &Robot,
+    effective_inertias: &[f64],
+    lambda: f64,
+    bandwidth: f64,
+    parameterization: Parameterization,
+    viscous: bool,
+) -> Vec<f64> {
+    let beta2 = bandwidth * bandwidth;
+    let a_g = robot.gravity().norm().max(1.0);
+    let per_body = parameterization.len();
+    let columns = if viscous { 3 } else { 2 };
+    let mut rho = Vec::with_capacity(robot.dof() * (per_body + columns));
+    for inertia in robot.inertias().iter().skip(1) {
+        let m = inertia.mass.max(0.0);
+        let l2 = if m > 0.0 {
+            (inertia.inertia_origin.trace() / (2.0 * m)).max(0.0)
+        } else {
+            0.0
+        };
+        let mass = beta2 * m / (a_g * a_g);
+        for k in 0..per_body {
+            rho.push(match k {
+                0 => mass,
+                1..=3 => mass * l2,
+                _ => mass * l2 * l2,
+            });
+        }
+    }
+    let lambda2 = lambda * lambda;
+    for d in effective_inertias {
+        let base = beta2 * d.max(0.0);
+        rho.push(base / (lambda2 * lambda2));
+        rho.push(base);
+        if viscous {
+            rho.push(base / lambda2);
+        }
+    }
+    rho
+}
+
+impl ControllerSettings {
+    /// The default gains of `robot` started at `q0` and controlled at `control_rate` Hz: the rule of
+    /// [`crate::gains`] with [`GainRule::default`] (joint and body bandwidths 20/s, λ = 10/s, adaptation
+    /// bandwidth 60/s, velocity loop at most a quarter of the control rate). The scenario's defaults are
+    /// the same function.
+    ///
+    /// ```
+    /// use vdc_dynamics::{ControllerSettings, Robot};
+    /// use vdc_graph::{Inertial, JointSpec, RobotBuilder};
+    ///
+    /// let model = RobotBuilder::new("arm")
+    ///     .link("base")
+    ///     .body("link", Inertial::solid_box(2.0, [0.0; 3], [0.1, 0.1, 0.1]))
+    ///     .revolute("j", "base", "link", JointSpec::new())
+    ///     .build()?;
+    /// let robot = Robot::new(model);
+    /// let settings = ControllerSettings::from_model(&robot, &[0.0], 1000.0)?;
+    /// // k_a = 20/s · I_zz, with I_zz = 2 kg · (0.1² + 0.1²) m² / 12.
+    /// assert!((settings.gains[0].k_joint - 20.0 * 2.0 * 0.02 / 12.0).abs() < 1e-12);
+    /// assert!((settings.gains[0].k_body[0] - 40.0).abs() < 1e-12); // 20/s · 2 kg
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    pub fn from_model(
+        robot: &Robot,
+        q0: &[f64],
+        control_rate: f64,
+    ) -> Result<ControllerSettings, DynamicsError> {
+        Ok(derive_gains(robot, q0, control_rate, &GainRule::default())?.settings)
+    }
+}
+
+/// How fast the velocity feedback acts, and where.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LoopCheck {
+    /// `a = λ_max(M⁻¹ D)` (1/s): the sampled loop is stable for `a Δt < 2` and well damped for `a Δt < 1`.
+    pub rate: f64,
+    /// The joint whose `k_a` contributes most to the fastest mode (`None` when the body gains dominate).
+    pub limiting_joint: Option<usize>,
+    /// The body (index) whose `K` contributes most to the fastest mode (`None` when a joint gain dominates).
+    pub limiting_body: Option<usize>,
+}
+
+impl LoopCheck {
+    /// One sentence naming what limits the loop and what would be safe at `control_rate` (Hz): the gain
+    /// of the limiting joint or body scaled to act at the control rate (`a Δt = 1`).
+    pub fn advice(
+        &self,
+        robot: &Robot,
+        settings: &ControllerSettings,
+        control_rate: f64,
+    ) -> String {
+        let factor = if self.rate > 0.0 {
+            control_rate / self.rate
+        } else {
+            1.0
+        };
+        let model = robot.model();
+        let element = match (self.limiting_joint, self.limiting_body) {
+            (Some(j), _) => format!(
+                "k_joint of joint '{}' ({:.3e}; safe below {:.3e})",
+                model.joints()[j].name,
+                settings.gains[j].k_joint,
+                settings.gains[j].k_joint * factor
+            ),
+            (None, Some(b)) => {
+                let j = b - 1;
+                let largest = settings.gains[j]
+                    .k_body
+                    .iter()
+                    .fold(0.0f64, |m, x| m.max(*x));
+                format!(
+                    "k_body of link '{}' (driven by joint '{}'; largest entry {:.3e}, safe below {:.3e})",
+                    model.bodies()[b].name,
+                    model.joints()[j].name,
+                    largest,
+                    largest * factor
+                )
+            }
+            (None, None) => "no gain".to_string(),
+        };
+        format!(
+            "limited by the {element}; scale every velocity gain by {factor:.2} or raise control_rate to {:.0} Hz",
+            self.rate
+        )
+    }
+}
+
+/// The rate `a = λ_max(M(q)⁻¹ D(q))` (1/s) at which the velocity-error feedback acts, with the gain that
+/// dominates it.
+///
+/// The velocity-error terms of the VDC law — `K (V_r - V)` on every body and `k_a (q̇_r - q̇)` on every
+/// joint — act on the joint velocities as the damping `D = Σ_b J_bᵀ K_b J_b + diag(k_a)`. Held over one
+/// control period `Δt` against the mass matrix `M` (rotor inertias included), the velocity error evolves
+/// as `e ← (I - Δt M⁻¹ D) e`, which diverges once `a Δt > 2`.
+///
+/// Linear in the robot's size: power iteration on `M⁻¹ D`, each product being one O(n) pass for `D x`
+/// (body velocities out, body forces back) and one articulated-body solve for `M⁻¹ y`, at most 200
+/// iterations. The dominant mode's largest share of `xᵀ D x` names the joint or body.
+pub fn check_velocity_loop(
+    robot: &Robot,
+    settings: &ControllerSettings,
+    q: &[f64],
+) -> Result<LoopCheck, DynamicsError> {
+    let n = robot.dof();
+    robot.check_joint_values("q", q)?;
+    if settings.gains.len() != n {
+        return Err(DynamicsError::WrongLength {
+            what: "controller gains",
+            expected: n,
+            found: settings.gains.len(),
+        });
+    }
+    let none = LoopCheck {
+        rate: 0.0,
+        limiting_joint: None,
+        limiting_body: None,
+    };
+    if n == 0 {
+        return Ok(none);
+    }
+    let mut op = LoopOperator::new(robot, settings, q)?;
+    // A start with a component along every mode: irregular positive entries.
+    let mut x: Vec<f64> = (0..n)
+        .map(|j| 1.0 + 0.5 * ((j as f64) * 1.618_034).sin())
+        .collect();
+    let mut y = vec![0.0; n];
+    let mut z = vec![0.0; n];
+    op.damping_times(&x, &mut y);
+    if y.iter().all(|v| *v == 0.0) {
+        return Ok(none);
+    }
+    let mut rate = 0.0;
+    for _ in 0..200 {
+        // z = M⁻¹ D x; Rayleigh quotient zᵀ D z / zᵀ M z with M z = D x = y.
+        op.inverse_mass_times(&y, &mut z)?;
+        let zmz: f64 = z.iter().zip(&y).map(|(a, b)| a * b).sum();
+        let norm = zmz.abs().sqrt();
+        if !(norm > 0.0 && norm.is_finite()) {
+            break;
+        }
+        for (xi, zi) in x.iter_mut().zip(&z) {
+            *xi = zi / norm;
+        }
+        op.damping_times(&x, &mut y);
+        let next: f64 = x.iter().zip(&y).map(|(a, b)| a * b).sum();
+        let converged = (next - rate).abs() <= 1e-6 * next.abs();
+        rate = next;
+        if converged {
+            break;
+        }
+    }
+    let (joint, body) = op.largest_share(&x);
+    Ok(LoopCheck {
+        rate: rate.max(0.0),
+        limiting_joint: joint,
+        limiting_body: body,
+    })
+}
+
+/// [`check_velocity_loop`]'s rate alone (1/s).
+pub fn velocity_loop_rate(
+    robot: &Robot,
+    settings: &ControllerSettings,
+    q: &[f64],
+) -> Result<f64, DynamicsError> {
+    Ok(check_velocity_loop(robot, settings, q)?.rate)
+}
+
+/// `D x` and `M⁻¹ y` at one configuration, with their buffers.
+struct LoopOperator<'a> {
+    settings: &'a ControllerSettings,
+    /// The robot without gravity and friction: at rest, its forward dynamics is `M⁻¹ τ`.
+    inertial: Robot,
+    ws: DynamicsWorkspace,
+    q: Vec<f64>,
+    rest: Vec<f64>,
+    placements: Vec<Transform>,
+    velocities: Vec<SpatialVector>,
+    forces: Vec<SpatialVector>,
+    efforts: Vec<f64>,
+}
+
+impl<'a> LoopOperator<'a> {
+    fn new(
+        robot: &Robot,
+        settings: &'a ControllerSettings,
+        q: &[f64],
+    ) -> Result<LoopOperator<'a>, DynamicsError> {
+        let model = robot.model();
+        let nb = model.bodies().len();
+        let n = robot.dof();
+        let mut inertial = robot.clone().with_gravity([0.0; 3])?;
+        for (joint, actuator) in model.joints().iter().zip(robot.actuators()) {
+            let rotor_only = Actuator::with_armature(actuator.rotor_inertia);
+            inertial = inertial.with_actuator(&joint.name, rotor_only)?;
+        }
+        let mut placements = vec![Transform::identity(); nb];
+        update_placements(model, q, &mut placements);
+        Ok(LoopOperator {
+            settings,
+            ws: DynamicsWorkspace::new(&inertial),
+            inertial,
+            q: q.to_vec(),
+            rest: vec![0.0; n],
+            placements,
+            velocities: vec![SpatialVector::zeros(); nb],
+            forces: vec![SpatialVector::zeros(); nb],
+            efforts: vec![0.0; n],
+        })
+    }
+
+    /// `y = D x = Σ_b J_bᵀ K_b J_b x + diag(k_a) x`.
+    fn damping_times(&mut self, x: &[f64], y: &mut [f64]) {
+        let model = self.inertial.model();
+        propagate_velocities(model, &self.placements, x, &mut self.velocities);
+        self.forces[0] = SpatialVector::zeros();
+        for (b, (f, v)) in self
+            .forces
+            .iter_mut()
+            .zip(&self.velocities)
+            .enumerate()
+            .skip(1)
+        {
+            let k = &self.settings.gains[b - 1].k_body;
+            *f = SpatialVector::from_fn(|i, _| k[i] * v[i]);
+        }
+        back_propagate_forces(model, &self.placements, &mut self.forces);
+        joint_efforts(model, &self.forces, &mut self.efforts);
+        for (j, out) in y.iter_mut().enumerate() {
+            *out = self.efforts[j] + self.settings.gains[j].k_joint * x[j];
+        }
+    }
+
+    /// `z = M⁻¹ y` (the forward dynamics at rest without gravity).
+    fn inverse_mass_times(&mut self, y: &[f64], z: &mut [f64]) -> Result<(), DynamicsError> {
+        forward_dynamics(&self.inertial, &mut self.ws, &self.q, &self.rest, y, z)
+    }
+
+    /// The joint gain or the body gain with the largest share of `xᵀ D x`.
+    fn largest_share(&mut self, x: &[f64]) -> (Option<usize>, Option<usize>) {
+        let model = self.inertial.model();
+        propagate_velocities(model, &self.placements, x, &mut self.velocities);
+        let mut best = (0.0, None, None);
+        for (b, v) in self.velocities.iter().enumerate().skip(1) {
+            let k = &self.settings.gains[b - 1].k_body;
+            let share: f64 = (0..6).map(|i| k[i] * v[i] * v[i]).sum();
+            if share > best.0 {
+                best = (share, None, Some(b));
+            }
+        }
+        for (j, g) in self.settings.gains.iter().enumerate() {
+            let share = g.k_joint * x[j] * x[j];
+            if share > best.0 {
+                best = (share, Some(j), None);
+            }
+        }
+        (best.1, best.2)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::inverse_dynamics::mass_matrix;
+    use nalgebra::{DMatrix, SymmetricEigen, Vector3};
+    use vdc_graph::{Inertial, JointSpec, Model, RobotBuilder};
+
+    fn rod_robot() -> Robot {
+        let urdf = r#"<robot name="r"><link name="base"/>
+          <link name="rod"><inertial><mass value="2"/><inertia ixx="0.1" ixy="0" ixz="0" iyy="0.5" iyz="0" izz="0.5"/></inertial></link>
+          <joint name="j" type="continuous"><parent link="base"/><child link="rod"/><axis xyz="0 0 1"/></joint></robot>"#;
+        Robot::new(Model::from_urdf_str(urdf, "<string>").unwrap())
+            .with_actuators(Actuator::with_armature(1.5))
+            .unwrap()
+    }
+
+    #[test]
+    fn one_joint_rate_is_gain_over_inertia() {
+        // A rod turning about z through its mass centre: M = I_zz + I_m, D = K_ωz + k_a.
+        let robot = rod_robot();
+        let gains = JointGains {
+            k_joint: 4.0,
+            k_body: [100.0, 100.0, 100.0, 100.0, 100.0, 6.0],
+            ..JointGains::default()
+        };
+        let settings = ControllerSettings::uniform(1, gains);
+        let check = check_velocity_loop(&robot, &settings, &[0.3]).unwrap();
+        assert!((check.rate - 10.0 / 2.0).abs() < 1e-12, "{check:?}");
+        assert_eq!(check.limiting_body, Some(1));
+    }
+
+    /// A branched tree with light and heavy links, offset mass centres and mixed axes.
+    fn tree() -> Robot {
+        let body = |m: f64, c: [f64; 3], s: [f64; 3]| Inertial::solid_box(m, c, s);
+        let model = RobotBuilder::new("tree")
+            .link("base")
+            .body("torso", body(20.0, [0.0, 0.0, 0.2], [0.3, 0.3, 0.5]))
+            .body("upper", body(2.0, [0.15, 0.0, 0.0], [0.3, 0.05, 0.05]))
+            .body("fore", body(1.0, [0.1, 0.0, 0.0], [0.2, 0.04, 0.04]))
+            .body("finger", body(0.03, [0.01, 0.0, 0.0], [0.02, 0.01, 0.01]))
+            .body("other", body(1.5, [0.0, 0.1, 0.0], [0.05, 0.2, 0.05]))
+            .revolute("yaw", "base", "torso", JointSpec::new())
+            .revolute(
+                "shoulder",
+                "torso",
+                "upper",
+                JointSpec::new().xyz([0.0, 0.2, 0.4]).axis([0.0, 1.0, 0.0]),
+            )
+            .revolute(
+                "elbow",
+                "upper",
+                "fore",
+                JointSpec::new().xyz([0.3, 0.0, 0.0]).axis([0.0, 0.6, 0.8]),
+            )
+            .revolute(
+                "finger",
+                "fore",
+                "finger",
+                JointSpec::new().xyz([0.2, 0.0, 0.0]).axis([1.0, 0.0, 0.0]),
+            )
+            .prismatic(
+                "slide",
+                "torso",
+                "other",
+                JointSpec::new().xyz([0.0, -0.2, 0.3]).axis([0.0, 0.0, 1.0]),
+            )
+            .build()
+            .unwrap();
+        Robot::new(model)
+            .with_actuators(Actuator::with_armature(1e-4))
+            .unwrap()
+    }
+
+    /// The power iteration against the dense generalized eigenvalue problem.
+    #[test]
+    fn power_iteration_matches_the_dense_eigenvalue() {
+        let robot = tree();
+        let q = [0.3, -0.5, 0.8, 0.2, 0.1];
+        let settings = ControllerSettings::from_model(&robot, &q, 1000.0).unwrap();
+        let check = check_velocity_loop(&robot, &settings, &q).unwrap();
+        // Dense reference: D column by column from the same operator, M from the inverse dynamics.
+        let n = robot.dof();
+        let mut op = LoopOperator::new(&robot, &settings, &q).unwrap();
+        let mut d = DMatrix::zeros(n, n);
+        let mut e = vec![0.0; n];
+        let mut col = vec![0.0; n];
+        for j in 0..n {
+            e.fill(0.0);
+            e[j] = 1.0;
+            op.damping_times(&e, &mut col);
+            for i in 0..n {
+                d[(i, j)] = col[i];
+            }
+        }
+        let m = mass_matrix(&robot, &q).unwrap();
+        let l = m.cholesky().unwrap().l();
+        let l_inv = l.try_inverse().unwrap();
+        let scaled = &l_inv * d * l_inv.transpose();
+        let dense = SymmetricEigen::new(scaled).eigenvalues.max();
+        assert!(
+            (check.rate - dense).abs() <= 1e-5 * dense,
+            "{} vs {dense}",
+            check.rate
+        );
+    }
+
+    /// `D_j` equals `1 / (M⁻¹)_jj` for the root joint (nothing inboard), and the armature for a
+    /// massless leaf; a massless leaf gets the floor and the gains stay finite.
+    #[test]
+    fn effective_inertias_and_floors() {
+        let robot = tree();
+        let q = [0.3, -0.5, 0.8, 0.2, 0.1];
+        let d = effective_joint_inertias(&robot, &q).unwrap();
+        let m = mass_matrix(&robot, &q).unwrap();
+        let m_inv = m.clone().try_inverse().unwrap();
+        assert!((d[0] - 1.0 / m_inv[(0, 0)]).abs() < 1e-10 * d[0], "{d:?}");
+        // A leaf: its own inertia about its axis plus the rotor.
+        let finger = &robot.inertias()[4];
+        let axis = Vector3::new(1.0, 0.0, 0.0);
+        let leaf = (axis.transpose() * finger.inertia_origin * axis)[0] + 1e-4;
+        assert!((d[3] - leaf).abs() < 1e-14, "{} vs {leaf}", d[3]);
+        for (j, dj) in d.iter().enumerate() {
+            assert!(
+                *dj <= m[(j, j)] * (1.0 + 1e-12),
+                "D_{j} = {dj} > M_jj = {}",
+                m[(j, j)]
+            );
+        }
+        let massless = RobotBuilder::new("m")
+            .link("base")
+            .body(
+                "arm",
+                Inertial::solid_box(1.0, [0.2, 0.0, 0.0], [0.4, 0.05, 0.05]),
+            )
+            .link("sensor")
+            .revolute("j1", "base", "arm", JointSpec::new().axis([0.0, 1.0, 0.0]))
+            .revolute("j2", "arm", "sensor", JointSpec::new().xyz([0.4, 0.0, 0.0]))
+            .build()
+            .unwrap();
+        let robot = Robot::new(massless);
+        let floors = armature_floors(&robot, &[0.0, 0.0]).unwrap();
+        let d = effective_joint_inertias(&robot, &[0.0, 0.0]).unwrap();
+        assert_eq!(floors[0], 0.0);
+        assert!(
+            (floors[1] - ARMATURE_FLOOR_RATIO * d[0]).abs() < 1e-20,
+            "{floors:?}"
+        );
+        let (robot, raised) = with_armature_floors(robot, &[0.0, 0.0]).unwrap();
+        assert_eq!(raised.len(), 1);
+        assert_eq!(raised[0].0, "j2");
+        let settings = ControllerSettings::from_model(&robot, &[0.0, 0.0], 1000.0).unwrap();
+        let check = check_velocity_loop(&robot, &settings, &[0.0, 0.0]).unwrap();
+        assert!(
+            check.rate.is_finite() && check.rate <= 250.0 * (1.0 + 1e-9),
+            "{check:?}"
+        );
+        assert!(settings.gains.iter().all(|g| g.k_joint.is_finite()));
+    }
+
+    /// The defaults never exceed the loop limit, and scaling every length and mass leaves the relative
+    /// adaptation rates and the loop rate unchanged.
+    #[test]
+    fn defaults_respect_the_loop_limit_and_scale_free() {
+        let robot = tree();
+        let q = [0.3, -0.5, 0.8, 0.2, 0.1];
+        for rate in [100.0, 1000.0, 10_000.0] {
+            let derived = derive_gains(&robot, &q, rate, &GainRule::default()).unwrap();
+            let check = check_velocity_loop(&robot, &derived.settings, &q).unwrap();
+            assert!(
+                check.rate <= 0.25 * rate * (1.0 + 1e-6),
+                "{rate}: {check:?}"
+            );
+            assert!(derived.settings.gains[0].lambda <= rate / 50.0);
+        }
+    }
+}
