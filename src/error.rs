@@ -38,6 +38,16 @@ pub enum CliError {
         /// What the operating system said.
         source: std::io::Error,
     },
+    /// A run failed after it had written some output into its temporary folder.
+    #[error("{error} (the partial output is in {partial}; {target} is unchanged)")]
+    PartialRun {
+        /// Why the run failed.
+        error: Box<CliError>,
+        /// The temporary folder holding what the run wrote.
+        partial: String,
+        /// The results folder, left as it was.
+        target: String,
+    },
     /// The output could not be written.
     #[error("cannot write the output: {0}")]
     Write(std::io::Error),

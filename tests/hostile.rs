@@ -200,3 +200,174 @@ fn help_that_cannot_be_written_is_an_error() {
         "cannot write the help text to the standard output: No space left on device (os error 28)",
     );
 }
+
+/// A scratch folder of this test process, removed when dropped.
+struct Scratch(PathBuf);
+
+impl Scratch {
+    fn new(name: &str) -> Scratch {
+        let dir = std::env::temp_dir().join(format!("vdc-hostile-{}-{name}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        Scratch(dir)
+    }
+}
+
+impl Drop for Scratch {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}
+
+fn names_in(dir: &Path) -> Vec<String> {
+    let mut names: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .collect();
+    names.sort();
+    names
+}
+
+fn simulate(scenario: &str, out: &Path, extra: &[&str]) -> Output {
+    let mut args = vec![
+        "simulate",
+        scenario,
+        "--out",
+        out.to_str().unwrap(),
+        "--no-certificate",
+    ];
+    args.extend_from_slice(extra);
+    vdc(&args, b"")
+}
+
+#[test]
+fn a_failed_run_keeps_the_previous_results_and_says_where_its_output_is() {
+    let scratch = Scratch::new("failed-run");
+    let out = scratch.0.join("results");
+    let first = simulate(
+        "tests/data/hostile/scenario/short_run.toml",
+        &out,
+        &["--no-plots"],
+    );
+    assert!(
+        first.status.success(),
+        "{}",
+        String::from_utf8_lossy(&first.stderr)
+    );
+    let summary = std::fs::read(out.join("summary.json")).unwrap();
+    let failed = simulate(
+        "tests/data/hostile/scenario/diverges.toml",
+        &out,
+        &["--no-plots"],
+    );
+    let err = String::from_utf8_lossy(&failed.stderr);
+    let error_line = err.lines().last().unwrap();
+    let partial = scratch
+        .0
+        .join(format!(".results.partial-{}", failed_pid(error_line)));
+    assert_eq!(
+        error_line,
+        format!(
+            "error: the simulation diverged at t = 0.03 s: qd of joint 'left_joint1' is no longer finite or bounded (the gains are likely too high for the control rate: see the guide on choosing gains) (the partial output is in {}; {} is unchanged)",
+            partial.display(),
+            out.display()
+        )
+    );
+    assert_eq!(failed.status.code(), Some(2));
+    // The previous results are intact; the partial CSV is beside them, not mixed in.
+    assert_eq!(std::fs::read(out.join("summary.json")).unwrap(), summary);
+    assert_eq!(names_in(&partial), ["trajectory.csv"]);
+}
+
+/// The process id in a partial folder's name, `.results.partial-<pid>; ...`.
+fn failed_pid(line: &str) -> String {
+    let start = line.find(".results.partial-").unwrap() + ".results.partial-".len();
+    line[start..]
+        .chars()
+        .take_while(char::is_ascii_digit)
+        .collect()
+}
+
+#[test]
+fn a_run_without_figures_leaves_no_earlier_figures() {
+    let scratch = Scratch::new("no-plots");
+    let out = scratch.0.join("results");
+    let with = simulate("tests/data/hostile/scenario/short_run.toml", &out, &[]);
+    assert!(
+        with.status.success(),
+        "{}",
+        String::from_utf8_lossy(&with.stderr)
+    );
+    assert!(names_in(&out).iter().any(|n| n.ends_with(".png")));
+    let without = simulate(
+        "tests/data/hostile/scenario/short_run.toml",
+        &out,
+        &["--no-plots"],
+    );
+    assert!(
+        without.status.success(),
+        "{}",
+        String::from_utf8_lossy(&without.stderr)
+    );
+    assert_eq!(
+        names_in(&out),
+        [".vdc-results", "summary.json", "trajectory.csv"]
+    );
+    assert_eq!(names_in(&scratch.0), ["results"]);
+}
+
+#[test]
+fn a_folder_this_program_did_not_write_is_refused_unless_forced() {
+    let scratch = Scratch::new("foreign");
+    std::fs::write(scratch.0.join("notes.txt"), "mine").unwrap();
+    let refused = simulate(
+        "tests/data/hostile/scenario/short_run.toml",
+        &scratch.0,
+        &["--no-plots"],
+    );
+    assert_error(
+        &refused,
+        &format!(
+            "{}: cannot write: holds 'notes.txt', which an earlier run of this program did not write; choose another folder, or pass --force to replace the folder and everything in it",
+            scratch.0.display()
+        ),
+    );
+    assert_eq!(
+        std::fs::read_to_string(scratch.0.join("notes.txt")).unwrap(),
+        "mine"
+    );
+    let forced = simulate(
+        "tests/data/hostile/scenario/short_run.toml",
+        &scratch.0,
+        &["--no-plots", "--force"],
+    );
+    assert!(
+        forced.status.success(),
+        "{}",
+        String::from_utf8_lossy(&forced.stderr)
+    );
+    assert_eq!(
+        names_in(&scratch.0),
+        [".vdc-results", "summary.json", "trajectory.csv"]
+    );
+}
+
+#[cfg(unix)]
+#[test]
+fn a_symbolic_link_as_the_results_folder_is_refused() {
+    let scratch = Scratch::new("link");
+    let real = scratch.0.join("real");
+    std::fs::create_dir(&real).unwrap();
+    let link = scratch.0.join("link");
+    std::os::unix::fs::symlink(&real, &link).unwrap();
+    for extra in [&["--no-plots"][..], &["--no-plots", "--force"]] {
+        let out = simulate("tests/data/hostile/scenario/short_run.toml", &link, extra);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{err}");
+        assert!(
+            err.contains("symbolic link") || err.contains("not a folder"),
+            "{err}"
+        );
+    }
+    assert!(names_in(&real).is_empty());
+}

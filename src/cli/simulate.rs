@@ -1,15 +1,17 @@
 //! `vdc simulate SCENARIO.toml --out DIR`: runs the closed loop a scenario describes and writes
-//! `trajectory.csv`, `summary.json` and the figures into DIR.
+//! `trajectory.csv`, `summary.json` and the figures into DIR, through a temporary folder (see
+//! [`crate::report::folder`]) so that a failed run never mixes its output with earlier results.
 
 use std::io::{IsTerminal, Write};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
-use vdc_dynamics::{Plant, VdcController, simulate};
+use vdc_dynamics::{Plant, SimulationSummary, VdcController, simulate};
 
 use crate::error::CliError;
+use crate::report::folder::ResultsFolder;
 use crate::report::run::{RunRecorder, summary_json};
 use crate::scenario::Scenario;
 
@@ -18,9 +20,13 @@ use crate::scenario::Scenario;
 pub struct SimulateArgs {
     /// The scenario file (TOML).
     pub scenario: PathBuf,
-    /// Folder for the outputs (created if missing).
+    /// Folder for the outputs: written into a temporary folder beside it and moved into place when the
+    /// run ends; an existing folder is replaced only if an earlier run wrote it.
     #[arg(long)]
     pub out: PathBuf,
+    /// Replace `--out` even if it holds files this program did not write (they are deleted).
+    #[arg(long)]
+    pub force: bool,
     /// Run with the estimates frozen at their initial values (non-adaptive VDC), whatever the scenario says.
     #[arg(long)]
     pub non_adaptive: bool,
@@ -44,7 +50,6 @@ pub fn run(args: &SimulateArgs) -> Result<(), CliError> {
         eprintln!("warning: {}", crate::error::one_line(&w.to_string()));
     }
     let adaptive = scenario.controller.adaptive;
-    let periods = scenario.simulation.periods();
     let mut controller = VdcController::new(
         scenario.plant.clone(),
         scenario.controller.clone(),
@@ -81,78 +86,21 @@ pub fn run(args: &SimulateArgs) -> Result<(), CliError> {
         &scenario.initial_q,
         &scenario.initial_qd,
     )?;
-    let mut recorder =
-        RunRecorder::new(&args.out, &model, periods).map_err(|source| CliError::Output {
-            path: args.out.display().to_string(),
-            source,
-        })?;
-    if args.no_plots {
-        recorder = recorder.without_figures();
-    }
-    let progress = if std::io::stderr().is_terminal() {
-        let bar = ProgressBar::new(periods as u64 + 1);
-        bar.set_style(
-            ProgressStyle::with_template("{spinner} simulating [{bar:40}] {pos}/{len} steps {eta}")
-                .unwrap_or_else(|_| ProgressStyle::default_bar())
-                .progress_chars("=> "),
-        );
-        bar
-    } else {
-        ProgressBar::hidden()
-    };
-    let mut record_error = None;
-    let started = Instant::now();
-    let summary = simulate(
+    let folder = ResultsFolder::prepare(&args.out, args.force)?;
+    let recorded = record_run(
+        args,
+        folder.staging(),
+        &scenario,
+        &model,
+        adaptive,
         &mut plant,
         &mut controller,
-        &scenario.simulation,
-        &mut |record| {
-            if record_error.is_none()
-                && let Err(e) = recorder.record(record)
-            {
-                record_error = Some(e);
-            }
-            if record.step % 256 == 0 {
-                progress.set_position(record.step as u64);
-            }
-        },
-    )?;
-    let wall_time = started.elapsed().as_secs_f64();
-    progress.finish_and_clear();
-    if let Some(source) = record_error {
-        return Err(CliError::Output {
-            path: args.out.join("trajectory.csv").display().to_string(),
-            source,
-        });
-    }
-    let figures = if args.no_plots {
-        Vec::new()
-    } else {
-        recorder.finish(&controller)?
-    };
-    if args.no_plots {
-        recorder.flush().map_err(|source| CliError::Output {
-            path: args.out.join("trajectory.csv").display().to_string(),
-            source,
-        })?;
-    }
-    let doc = summary_json(
-        &model,
-        &scenario.name,
-        &scenario.simulation,
-        adaptive,
-        &summary,
-        wall_time,
     );
-    let summary_path = args.out.join("summary.json");
-    let text = serde_json::to_string_pretty(&doc).map_err(|e| CliError::Output {
-        path: summary_path.display().to_string(),
-        source: std::io::Error::other(e),
-    })?;
-    std::fs::write(&summary_path, text + "\n").map_err(|source| CliError::Output {
-        path: summary_path.display().to_string(),
-        source,
-    })?;
+    let (summary, figures, wall_time) = match recorded {
+        Ok(outcome) => outcome,
+        Err(e) => return Err(folder.fail(e)),
+    };
+    folder.commit()?;
     let worst = summary
         .joints
         .iter()
@@ -192,4 +140,82 @@ pub fn run(args: &SimulateArgs) -> Result<(), CliError> {
     };
     report().map_err(CliError::Write)?;
     Ok(())
+}
+
+/// Runs the closed loop, writing `trajectory.csv`, the figures and `summary.json` into `dir`; returns the
+/// summary, the figure stems and the wall time. Every write error names its file.
+fn record_run(
+    args: &SimulateArgs,
+    dir: &Path,
+    scenario: &Scenario,
+    model: &vdc_graph::Model,
+    adaptive: bool,
+    plant: &mut Plant,
+    controller: &mut VdcController,
+) -> Result<(SimulationSummary, Vec<String>, f64), CliError> {
+    let periods = scenario.simulation.periods();
+    let mut recorder = RunRecorder::new(dir, model, periods)?;
+    if args.no_plots {
+        recorder = recorder.without_figures();
+    }
+    let progress = if std::io::stderr().is_terminal() {
+        let bar = ProgressBar::new(periods as u64 + 1);
+        bar.set_style(
+            ProgressStyle::with_template("{spinner} simulating [{bar:40}] {pos}/{len} steps {eta}")
+                .unwrap_or_else(|_| ProgressStyle::default_bar())
+                .progress_chars("=> "),
+        );
+        bar
+    } else {
+        ProgressBar::hidden()
+    };
+    let mut record_error = None;
+    let started = Instant::now();
+    let summary = simulate(plant, controller, &scenario.simulation, &mut |record| {
+        if record_error.is_none()
+            && let Err(e) = recorder.record(record)
+        {
+            record_error = Some(e);
+        }
+        if record.step % 256 == 0 {
+            progress.set_position(record.step as u64);
+        }
+    })?;
+    let wall_time = started.elapsed().as_secs_f64();
+    progress.finish_and_clear();
+    if let Some(source) = record_error {
+        return Err(CliError::Output {
+            path: dir.join("trajectory.csv").display().to_string(),
+            source,
+        });
+    }
+    let figures = if args.no_plots {
+        Vec::new()
+    } else {
+        recorder.finish(controller)?
+    };
+    if args.no_plots {
+        recorder.flush().map_err(|source| CliError::Output {
+            path: dir.join("trajectory.csv").display().to_string(),
+            source,
+        })?;
+    }
+    let doc = summary_json(
+        model,
+        &scenario.name,
+        &scenario.simulation,
+        adaptive,
+        &summary,
+        wall_time,
+    );
+    let summary_path = dir.join("summary.json");
+    let text = serde_json::to_string_pretty(&doc).map_err(|e| CliError::Output {
+        path: summary_path.display().to_string(),
+        source: std::io::Error::other(e),
+    })?;
+    std::fs::write(&summary_path, text + "\n").map_err(|source| CliError::Output {
+        path: summary_path.display().to_string(),
+        source,
+    })?;
+    Ok((summary, figures, wall_time))
 }

@@ -148,8 +148,17 @@ fn units(kind: JointKind) -> (&'static str, &'static str, &'static str) {
 
 impl RunRecorder {
     /// Creates `out_dir` and `trajectory.csv` with its header.
-    pub fn new(out_dir: &Path, model: &Model, periods: usize) -> std::io::Result<RunRecorder> {
-        std::fs::create_dir_all(out_dir)?;
+    /// Errors name the folder or the file.
+    pub fn new(
+        out_dir: &Path,
+        model: &Model,
+        periods: usize,
+    ) -> Result<RunRecorder, crate::error::CliError> {
+        let failed = |path: &Path| {
+            let path = path.display().to_string();
+            move |source| crate::error::CliError::Output { path, source }
+        };
+        std::fs::create_dir_all(out_dir).map_err(failed(out_dir))?;
         let decomposition = Decomposition::new(model);
         let mut groups = Vec::new();
         let mut in_arm = vec![false; model.dof()];
@@ -179,7 +188,8 @@ impl RunRecorder {
                 tip: None,
             });
         }
-        let mut csv = BufWriter::new(File::create(out_dir.join("trajectory.csv"))?);
+        let csv_path = out_dir.join("trajectory.csv");
+        let mut csv = BufWriter::new(File::create(&csv_path).map_err(failed(&csv_path))?);
         let mut header = String::from("t [s]");
         for joint in model.joints() {
             let (pos, vel, eff) = units(joint.kind);
@@ -188,7 +198,7 @@ impl RunRecorder {
                 ",{n}.q [{pos}],{n}.q_d [{pos}],{n}.error [{pos}],{n}.qd [{vel}],{n}.tau [{eff}]"
             ));
         }
-        writeln!(csv, "{header}")?;
+        writeln!(csv, "{header}").map_err(failed(&csv_path))?;
         let n = model.dof();
         let arms = groups.iter().filter(|g| g.tip.is_some()).count();
         let nb = model.bodies().len();
@@ -282,7 +292,12 @@ impl RunRecorder {
         &mut self,
         controller: &VdcController,
     ) -> Result<Vec<String>, crate::error::CliError> {
-        self.csv.finish().map_err(crate::error::CliError::Write)?;
+        self.csv
+            .finish()
+            .map_err(|source| crate::error::CliError::Output {
+                path: self.out_dir.join("trajectory.csv").display().to_string(),
+                source,
+            })?;
         let mut stems = Vec::new();
         let nominal = controller.nominal_parameters();
         let p = controller.parameters_per_body();
@@ -476,4 +491,30 @@ pub fn summary_json(
         "joints": joints,
         "stability": stability,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_full_disk_is_reported_by_the_csv_writer() {
+        let Ok(full) = std::fs::OpenOptions::new().write(true).open("/dev/full") else {
+            return;
+        };
+        let mut csv = CsvWriter::start(BufWriter::with_capacity(64, full), 2);
+        let mut first_error = None;
+        for k in 0..10 * CSV_BATCH_ROWS {
+            csv.row().extend_from_slice(&[k as f64, 0.5]);
+            if let Err(e) = csv.end_row() {
+                first_error = Some(e);
+                break;
+            }
+        }
+        let error = match first_error {
+            Some(e) => e,
+            None => csv.finish().unwrap_err(),
+        };
+        assert_eq!(error.kind(), std::io::ErrorKind::StorageFull, "{error}");
+    }
 }
