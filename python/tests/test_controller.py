@@ -1,0 +1,125 @@
+"""The controller in a loop of one's own: a closed loop of Plant and Controller stepped from Python
+tracks its trajectories, Python callables drive it exactly as the equivalent expressions do, and the
+loop gives what the library's own simulation of the same scenario gives."""
+
+import math
+
+import numpy as np
+import pytest
+import vdc
+from conftest import ROBOTS
+
+DUAL_ARM = ROBOTS / "dual_arm_3link" / "robot.urdf"
+
+# The paper's trajectories (robots/dual_arm_3link/scenario.toml).
+DESIRED = {
+    "left_joint1": "3 * pi / 8 - pi / 8 * sin(pi * t / 5 - pi / 2)",
+    "left_joint2": "0",
+    "left_joint3": "0",
+    "right_joint1": "pi / 4 - pi / 4 * sin(pi * t / 5 - pi / 2)",
+    "right_joint2": "pi / 8 - pi / 8 * sin(pi * t / 5 - pi / 2)",
+    "right_joint3": "pi / 4 - pi / 4 * sin(pi * t / 5 - pi / 2)",
+}
+GAINS = {"lambda": 10.0, "k_joint": 20.0, "k_body": 50.0, "rho": 500.0}
+BOUNDS = {"initial_fraction": 0.5, "lower_fraction": 0.1, "upper_fraction": 10.0}
+
+
+def paper_robot():
+    model = vdc.Model.from_urdf(DUAL_ARM)
+    actuator = vdc.Actuator(rotor_inertia=2.0, coulomb=0.4, coulomb_smoothing=0.01)
+    return vdc.Robot(model, gravity=[0, 0, 0], actuators=actuator)
+
+
+def run_loop(robot, controller, duration, rate=1000.0, substeps=2):
+    """Zero-order hold at ``rate`` Hz: measure, step the controller, hold its efforts for a period."""
+    q0, _, _ = controller.desired(0.0)
+    _, qd0, _ = controller.desired(0.0)
+    plant = vdc.Plant(robot, q0, qd0)
+    dt = 1.0 / rate
+    errors = []
+    for k in range(int(round(duration * rate)) + 1):
+        t = k * dt
+        tau = controller.step(t, plant.q, plant.qd)
+        q_desired, _, _ = controller.desired(t)
+        errors.append(q_desired - plant.q)
+        plant.advance(tau, dt, substeps)
+    return np.array(errors)
+
+
+def test_a_closed_loop_stepped_from_python_tracks_the_paper_trajectories():
+    robot = paper_robot()
+    controller = vdc.Controller(
+        robot, DESIRED, GAINS, bounds=BOUNDS, coulomb_smoothing=0.01
+    )
+    errors = run_loop(robot, controller, duration=4.0)
+    tail = np.abs(errors[len(errors) // 2 :]).max()
+    # Measured: 4.0e-4 rad over the second half of 4 s (the paper's run reaches 4e-4 after 10 s).
+    assert tail < 1.2e-3, tail
+    # The estimates moved from their initial half of the nominal values.
+    assert not np.allclose(controller.parameters, 0.5 * controller.nominal_parameters)
+
+
+def test_the_loop_gives_what_the_library_simulation_gives(tmp_path):
+    """The same scenario run by vdc.simulate and by a loop of Plant and Controller in Python."""
+    scenario = (ROBOTS / "dual_arm_3link" / "scenario.toml").read_text()
+    scenario = scenario.replace('robot = "robot.urdf"', f'robot = "{DUAL_ARM.as_posix()}"')
+    scenario = scenario.replace("duration = 20.0", "duration = 1.0")
+    path = tmp_path / "scenario.toml"
+    path.write_text(scenario)
+    run = vdc.simulate(path, certificate=False)
+
+    robot = paper_robot()
+    controller = vdc.Controller(robot, DESIRED, GAINS, bounds=BOUNDS, coulomb_smoothing=0.01)
+    plant = vdc.Plant(robot, run["q"][0], run["qd"][0])
+    for k, t in enumerate(run["time"]):
+        tau = controller.step(t, plant.q, plant.qd)
+        np.testing.assert_allclose(plant.q, run["q"][k], rtol=0, atol=1e-12)
+        np.testing.assert_allclose(tau, run["tau"][k], rtol=0, atol=1e-9)
+        plant.advance(tau, 1e-3, 2)
+
+
+def sinusoid(t):
+    return (0.5 * math.sin(2 * t), math.cos(2 * t), -2.0 * math.sin(2 * t))
+
+
+def test_a_python_callable_drives_the_controller_as_its_expression_does():
+    robot = paper_robot()
+    as_text = dict(DESIRED, right_joint2="0.5*sin(2*t)")
+    as_callable = dict(DESIRED, right_joint2=sinusoid)
+    by_text = vdc.Controller(robot, as_text, GAINS)
+    by_callable = vdc.Controller(robot, as_callable, GAINS)
+    q = np.linspace(0.1, 0.6, 6)
+    for k in range(50):
+        t = 0.01 * k
+        qd = np.cos(t) * np.ones(6)
+        np.testing.assert_allclose(
+            by_callable.step(t, q, qd), by_text.step(t, q, qd), rtol=1e-12, atol=1e-12
+        )
+    for a, b in zip(by_callable.desired(0.3), by_text.desired(0.3)):
+        np.testing.assert_allclose(a, b, rtol=1e-12, atol=1e-12)
+
+
+def test_constants_and_per_joint_gains():
+    robot = paper_robot()
+    trajectories = {name: 0.1 for name in robot.joint_names}
+    gains = {"k_body_bandwidth": 20.0, "joints": {"left_joint2": {"lambda": 3.0, "k_joint": 7.0}}}
+    controller = vdc.Controller(robot, trajectories, gains, adaptive=False)
+    g = controller.gains
+    assert g["left_joint2"]["lambda"] == 3.0 and g["left_joint2"]["k_joint"] == 7.0
+    assert g["left_joint1"]["lambda"] == 10.0  # the library's default
+    assert g["left_joint1"]["k_body"].shape == (6,) and g["left_joint1"]["k_body"][0] > 0
+    q_desired, qd_desired, _ = controller.desired(5.0)
+    assert np.array_equal(q_desired, np.full(6, 0.1)) and not qd_desired.any()
+    before = controller.parameters.copy()
+    controller.step(0.0, np.zeros(6), np.zeros(6))
+    controller.step(0.001, np.zeros(6), np.ones(6))
+    assert np.array_equal(before, controller.parameters)  # non-adaptive: estimates frozen
+
+
+@pytest.mark.parametrize("parameterization, per_body", [("zhu13", 13), ("physical10", 10)])
+def test_the_parameterization_sets_the_number_of_estimates(parameterization, per_body):
+    robot = paper_robot()
+    controller = vdc.Controller(
+        robot, {n: 0.0 for n in robot.joint_names}, parameterization=parameterization
+    )
+    assert controller.parameters.shape == (6 * (per_body + 2),)
