@@ -1,33 +1,14 @@
-//! Python values in and out: joint vectors (a float64 NumPy array read in place, any sequence of numbers,
+//! Python values in and out: joint vectors (a NumPy array of any dtype and layout, any sequence of numbers,
 //! or a mapping joint name → value), spatial vectors, poses, and NumPy arrays back.
 
 use nalgebra::{Matrix3, Matrix6, Vector3};
-use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1};
+use numpy::{PyArray1, PyArray2, PyArrayMethods};
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyMapping};
 use vdc::prelude::{Model, SpatialVector, Transform};
 
 use crate::errors::{dynamics_error, invalid_argument};
-
-/// A vector argument, borrowed from a contiguous float64 array or copied from anything else.
-pub enum Values<'py> {
-    /// A contiguous float64 NumPy array, read in place.
-    Array(PyReadonlyArray1<'py, f64>),
-    /// Values copied from a sequence, another array type or a mapping.
-    Owned(Vec<f64>),
-}
-
-impl Values<'_> {
-    /// The values.
-    pub fn as_slice(&self) -> &[f64] {
-        match self {
-            // `vector` only keeps arrays whose `as_slice` succeeds.
-            Values::Array(a) => a.as_slice().unwrap_or(&[]),
-            Values::Owned(v) => v,
-        }
-    }
-}
 
 /// Numbers from a sequence or an array of any dtype and layout, as a flat list; `what` names the argument.
 fn sequence(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<f64>> {
@@ -54,27 +35,33 @@ fn sequence(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<f64>> {
 }
 
 /// A vector of numbers of any length: a float64 array read in place, or a sequence copied.
-pub fn vector<'py>(obj: &Bound<'py, PyAny>, what: &str) -> PyResult<Values<'py>> {
-    if let Ok(array) = obj.cast::<PyArray1<f64>>() {
-        let readonly = array.readonly();
-        if readonly.as_slice().is_ok() {
-            return Ok(Values::Array(readonly));
-        }
+pub fn vector(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<f64>> {
+    match contiguous(obj) {
+        Some(values) => Ok(values),
+        None => sequence(obj, what),
     }
-    sequence(obj, what).map(Values::Owned)
 }
 
 /// One value per movable joint of `model`, in model order: an array or sequence (its length is checked by
 /// the library, which names the argument), or a mapping from every joint name to its value.
-pub fn joint_values<'py>(
-    model: &Model,
-    obj: &Bound<'py, PyAny>,
-    what: &str,
-) -> PyResult<Values<'py>> {
-    if let Ok(mapping) = obj.cast::<PyMapping>() {
-        return by_name(model, mapping, what).map(Values::Owned);
+pub fn joint_values(model: &Model, obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<f64>> {
+    // The array first: the mapping test is an `isinstance` against an abstract base class, which would
+    // cost more than the dynamics of a small robot.
+    if let Some(values) = contiguous(obj) {
+        return Ok(values);
     }
-    vector(obj, what)
+    if let Ok(dict) = obj.cast::<PyDict>() {
+        return by_name(model, dict.as_mapping(), what);
+    }
+    if let Ok(mapping) = obj.cast::<PyMapping>() {
+        return by_name(model, mapping, what);
+    }
+    sequence(obj, what)
+}
+
+/// A copy of a contiguous float64 array (copying a few numbers costs less than registering a borrow).
+fn contiguous(obj: &Bound<'_, PyAny>) -> Option<Vec<f64>> {
+    obj.cast::<PyArray1<f64>>().ok()?.to_vec().ok()
 }
 
 /// A mapping joint name → value that names every movable joint exactly once.

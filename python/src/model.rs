@@ -168,12 +168,15 @@ fn arms_list<'py>(py: Python<'py>, model: &LibModel, arms: &[Arm]) -> PyResult<B
     let list = PyList::empty(py);
     for arm in arms {
         let d = PyDict::new(py);
-        let joints: Vec<&str> = arm
-            .joints
-            .iter()
-            .map(|&j| model.joints()[j].name.as_str())
-            .collect();
-        d.set_item("joints", joints)?;
+        let names = |joints: &[usize]| -> Vec<String> {
+            joints
+                .iter()
+                .map(|&j| model.joints()[j].name.clone())
+                .collect()
+        };
+        d.set_item("name", &arm.name)?;
+        d.set_item("joints", names(&arm.joints))?;
+        d.set_item("hand", names(&arm.hand))?;
         d.set_item("root", body_name(model, arm.root_body))?;
         d.set_item("tip", body_name(model, arm.tip_body))?;
         d.set_item("tip_frame", &model.frames()[arm.tip_frame].name)?;
@@ -234,8 +237,9 @@ impl Decomposition {
         Ok(list)
     }
 
-    /// The arms, each as a dict: ``joints`` (names, root to tip), ``root`` and ``tip`` (body frames) and
-    /// ``tip_frame`` (the end-effector link frame).
+    /// The arms, each as a dict: ``name`` (unique among the robot's arms), ``joints`` (names, root to
+    /// tip), ``hand`` (the joints of the fingers or gripper below the tip, if any), ``root`` and ``tip``
+    /// (body names) and ``tip_frame`` (the end-effector link frame).
     #[getter]
     fn arms<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
         arms_list(py, &self.model, self.inner.arms())

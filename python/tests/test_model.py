@@ -44,6 +44,10 @@ def test_the_panda_from_a_file():
     limits = model.joints[0]["limits"]
     assert limits["lower"] < 0 < limits["upper"] and limits["effort"] > 0
     assert all(isinstance(w, str) and "\n" not in w for w in model.warnings)
+    # One 7-joint arm whose hand holds the two fingers.
+    (arm,) = model.arms
+    assert arm["joints"] == [f"panda_joint{i}" for i in range(1, 8)]
+    assert arm["hand"] == ["panda_finger_joint1", "panda_finger_joint2"]
 
 
 def test_the_dual_arm_robot_has_two_arms_of_three_joints():
@@ -54,6 +58,8 @@ def test_the_dual_arm_robot_has_two_arms_of_three_joints():
         ("right_joint1", "right_joint2", "right_joint3"),
     ]
     assert arms == vdc.Decomposition(model).arms
+    assert sorted(a["name"] for a in arms) == ["left", "right"]
+    assert all(a["hand"] == [] for a in arms)
     assert all(a["tip_frame"] in model.frames for a in arms)
 
 

@@ -55,7 +55,9 @@ class JointInfo(TypedDict):
     limits: Optional[JointLimits]
 
 class ArmInfo(TypedDict):
+    name: str
     joints: list[str]
+    hand: list[str]
     root: str
     tip: str
     tip_frame: str
@@ -126,7 +128,8 @@ class Decomposition:
         subsystems, and its placement (4x4) in the body frame."""
     @property
     def arms(self) -> list[ArmInfo]:
-        """The arms: joints (root to tip), root and tip bodies, end-effector frame."""
+        """The arms: name, joints (root to tip), hand joints below the tip, root and tip bodies,
+        end-effector frame."""
     def u_matrices(self, q: Optional[JointValues] = None) -> dict[tuple[str, str], FloatArray]:
         """Every U-matrix at ``q`` (zeros when omitted): ``(from, to) -> (6, 6)`` array of ``^from U_to``."""
     def to_text(self) -> str:
