@@ -21,7 +21,7 @@ def short_paper_scenario(tmp_path, duration=0.5):
 def test_simulate_returns_the_summary_and_the_trajectory(tmp_path):
     run = vdc.simulate(short_paper_scenario(tmp_path))
     names = run["joint_names"]
-    steps = run["summary"]["steps"] if "steps" in run["summary"] else len(run["time"])
+    steps = run["summary"]["steps"]
     assert len(names) == 6 and run["time"].shape == (steps,)
     for key in ("q", "qd", "q_desired", "qd_desired", "tau"):
         assert run[key].shape == (steps, 6) and run[key].dtype == np.float64
@@ -47,13 +47,17 @@ def test_simulate_writes_what_the_command_line_writes(tmp_path):
         rows = list(csv.reader(f))
     assert len(rows) - 1 == len(run["time"])  # a header, then one row per control step
     header = rows[0]
-    column = header.index("q_right_joint1") if "q_right_joint1" in header else None
-    if column is not None:
-        values = np.array([float(r[column]) for r in rows[1:]])
-        np.testing.assert_allclose(values, run["q"][:, run["joint_names"].index("right_joint1")], rtol=1e-12)
+    for j, name in enumerate(run["joint_names"]):
+        for key, unit, array in (("q", "rad", "q"), ("qd", "rad/s", "qd"), ("q_d", "rad", "q_desired")):
+            column = header.index(f"{name}.{key} [{unit}]")
+            values = np.array([float(r[column]) for r in rows[1:]])
+            # The CSV holds the shortest text that reads back as the same number.
+            np.testing.assert_array_equal(values, run[array][:, j])
+    times = np.array([float(r[header.index("t [s]")]) for r in rows[1:]])
+    np.testing.assert_array_equal(times, run["time"])
 
 
 def test_simulate_non_adaptive_and_without_certificate(tmp_path):
     run = vdc.simulate(short_paper_scenario(tmp_path, 0.2), adaptive=False, certificate=False)
     assert run["nu_total"] is None
-    assert run["summary"]["adaptive"] is False if "adaptive" in run["summary"] else True
+    assert run["summary"]["adaptive"] is False
