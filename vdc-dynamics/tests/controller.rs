@@ -1,0 +1,541 @@
+//! The VDC controller step by step against truths computed another way (theory note §2.3, §3–§6).
+//!
+//! The robot is a tree that exercises every path of the controller: a moving torso on a general-axis
+//! waist that branches into two arms (so the required forces of two children are summed at a moving
+//! body), a prismatic joint on a general axis, aligned and general revolute axes, full inertia tensors
+//! with products and off-axis mass centres, and actuators with rotor inertia, Coulomb and viscous
+//! friction. The oracles:
+//! - with exact estimates and on the trajectory, the torque is the inverse dynamics (Newton–Euler in
+//!   momentum form, itself checked against Pinocchio) plus the actuator law written out here;
+//! - `V` and `V_r` are finite differences of the world poses, composed here from each joint's own
+//!   placement; `d/dt V_r` is a finite difference in time of `V_r` along the measured motion;
+//! - the virtual power identity `Σ_j e_qj τ_j = sᵀθ̂ + Σ_b e_bᵀ K_b e_b + Σ_j k_j e_qj²` (a sum over the
+//!   cuts of the tree) ties the adaptation signal to the torques, and the certificate's parameter term
+//!   `Σ (θ - θ̂)² / (2ρ)` must fall at the rate `(θ - θ̂)ᵀ s` that the torques of an exact and an estimated
+//!   controller imply.
+
+use nalgebra::{Matrix3, Vector3};
+use vdc_dynamics::trajectory::ConstantTrajectory;
+use vdc_dynamics::{
+    Actuator, BoundRule, ControllerSettings, DesiredState, DynamicsWorkspace, JointGains,
+    JointTrajectory, Parameterization, Robot, StabilityMonitor, VdcController, inverse_dynamics,
+};
+use vdc_graph::spatial::{SpatialVector, Transform, angular, linear};
+use vdc_graph::{Inertial, JointSpec, Model, RobotBuilder};
+
+/// `a + b sin(w t + phase)` with its exact derivatives.
+#[derive(Debug, Clone, Copy)]
+struct Sinusoid {
+    a: f64,
+    b: f64,
+    w: f64,
+    phase: f64,
+}
+
+impl JointTrajectory for Sinusoid {
+    fn evaluate(&self, t: f64) -> DesiredState {
+        let (s, c) = (self.w * t + self.phase).sin_cos();
+        DesiredState {
+            position: self.a + self.b * s,
+            velocity: self.b * self.w * c,
+            acceleration: -self.b * self.w * self.w * s,
+        }
+    }
+}
+
+/// A general inertia tensor about the mass centre (products of inertia everywhere), scaled.
+fn tensor(scale: f64) -> Matrix3<f64> {
+    scale
+        * Matrix3::new(
+            0.050, 0.004, -0.003, 0.004, 0.060, 0.002, -0.003, 0.002, 0.040,
+        )
+}
+
+/// base → waist (general axis) → torso, which branches into
+/// a left arm: left_slide (prismatic, general axis) → left_elbow (revolute about x), and
+/// a right arm: right_shoulder (revolute about y) → right_wrist (continuous, general axis).
+fn tree_model() -> Model {
+    RobotBuilder::new("branching_tree")
+        .link("base")
+        .body("torso", Inertial::new(4.0, [0.02, -0.03, 0.2], tensor(3.0)))
+        .body(
+            "left_carriage",
+            Inertial::new(1.5, [0.05, 0.01, -0.02], tensor(1.0)),
+        )
+        .body(
+            "left_forearm",
+            Inertial::new(0.8, [0.15, 0.02, 0.01], tensor(0.5)),
+        )
+        .body(
+            "right_upper",
+            Inertial::new(1.2, [0.0, 0.12, 0.03], tensor(0.8)),
+        )
+        .body(
+            "right_hand",
+            Inertial::new(0.5, [0.03, 0.04, 0.06], tensor(0.3)),
+        )
+        .revolute(
+            "waist",
+            "base",
+            "torso",
+            JointSpec::new()
+                .xyz([0.05, 0.02, 0.3])
+                .rpy([0.1, -0.2, 0.3])
+                .axis([0.36, 0.48, 0.8])
+                .limits(-3.0, 3.0),
+        )
+        .prismatic(
+            "left_slide",
+            "torso",
+            "left_carriage",
+            JointSpec::new()
+                .xyz([0.0, 0.25, 0.4])
+                .rpy([0.3, 0.0, -0.4])
+                .axis([0.48, 0.6, 0.64])
+                .limits(-1.0, 1.0),
+        )
+        .revolute(
+            "left_elbow",
+            "left_carriage",
+            "left_forearm",
+            JointSpec::new()
+                .xyz([0.1, 0.0, -0.05])
+                .axis([1.0, 0.0, 0.0])
+                .limits(-3.0, 3.0),
+        )
+        .revolute(
+            "right_shoulder",
+            "torso",
+            "right_upper",
+            JointSpec::new()
+                .xyz([0.0, -0.25, 0.4])
+                .rpy([-0.2, 0.5, 0.1])
+                .axis([0.0, 1.0, 0.0])
+                .limits(-3.0, 3.0),
+        )
+        .continuous(
+            "right_wrist",
+            "right_upper",
+            "right_hand",
+            JointSpec::new()
+                .xyz([0.02, 0.3, 0.0])
+                .rpy([0.0, 0.2, 0.0])
+                .axis([0.0, 0.6, 0.8]),
+        )
+        .build()
+        .unwrap()
+}
+
+const SMOOTHING: f64 = 0.01;
+
+/// The tree with a tilted gravity and a different actuator on every joint.
+fn tree_robot() -> Robot {
+    let mut robot = Robot::new(tree_model())
+        .with_gravity([0.4, -0.7, -9.81])
+        .unwrap();
+    let names: Vec<String> = robot.model().joint_names().map(str::to_string).collect();
+    for (j, name) in names.iter().enumerate() {
+        let k = j as f64;
+        robot = robot
+            .with_actuator(
+                name,
+                Actuator {
+                    rotor_inertia: 0.2 + 0.1 * k,
+                    coulomb: 0.3 + 0.05 * k,
+                    viscous: 0.07 + 0.02 * k,
+                    coulomb_smoothing: SMOOTHING,
+                },
+            )
+            .unwrap();
+    }
+    robot
+}
+
+fn trajectories(n: usize) -> Vec<Box<dyn JointTrajectory>> {
+    (0..n)
+        .map(|j| -> Box<dyn JointTrajectory> {
+            let k = j as f64;
+            Box::new(Sinusoid {
+                a: 0.1 * k - 0.2,
+                b: 0.3 + 0.05 * k,
+                w: 1.3 + 0.4 * k,
+                phase: 0.7 * k,
+            })
+        })
+        .collect()
+}
+
+/// Gains that differ on every joint and in every component of K, so that a swapped index shows.
+fn distinct_gains(n: usize) -> Vec<JointGains> {
+    (0..n)
+        .map(|j| {
+            let k = j as f64;
+            JointGains {
+                lambda: 3.0 + k,
+                k_joint: 5.0 + 2.0 * k,
+                k_body: [
+                    11.0 + k,
+                    13.0 + k,
+                    17.0 + k,
+                    2.0 + 0.5 * k,
+                    3.0 + 0.5 * k,
+                    5.0 + 0.5 * k,
+                ],
+                rho_body: 0.7 + 0.1 * k,
+                rho_joint: 0.3 + 0.1 * k,
+            }
+        })
+        .collect()
+}
+
+fn zero_gains(n: usize) -> Vec<JointGains> {
+    (0..n)
+        .map(|j| JointGains {
+            lambda: 3.0 + j as f64,
+            k_joint: 0.0,
+            k_body: [0.0; 6],
+            rho_body: 1.0,
+            rho_joint: 1.0,
+        })
+        .collect()
+}
+
+fn settings(
+    gains: Vec<JointGains>,
+    parameterization: Parameterization,
+    initial_fraction: f64,
+) -> ControllerSettings {
+    ControllerSettings {
+        gains,
+        parameterization,
+        adaptive: true,
+        bounds: BoundRule {
+            initial_fraction,
+            lower_fraction: 0.1,
+            upper_fraction: 10.0,
+        },
+        coulomb_smoothing: SMOOTHING,
+        viscous: true,
+    }
+}
+
+fn controller(robot: &Robot, settings: ControllerSettings) -> VdcController {
+    VdcController::new(robot.clone(), settings, trajectories(robot.dof())).unwrap()
+}
+
+/// A measured state off the trajectory, so that `q̇_r ≠ q̇` and `q̈_r ≠ q̈_d`.
+fn off_trajectory_state() -> (f64, Vec<f64>, Vec<f64>) {
+    (
+        0.37,
+        vec![0.4, -0.15, 0.9, -0.6, 1.2],
+        vec![0.8, -0.5, 1.3, 0.6, -1.1],
+    )
+}
+
+/// `I_m q̈ + k_c tanh(q̇/ε) + b q̇`, the actuator law of paper eq. 10 written out.
+fn actuator_effort(actuator: &Actuator, qd: f64, qdd: f64) -> f64 {
+    actuator.rotor_inertia * qdd
+        + actuator.coulomb * (qd / actuator.coulomb_smoothing).tanh()
+        + actuator.viscous * qd
+}
+
+/// The inverse dynamics of the rigid bodies alone (ideal actuators) plus the actuator law.
+fn inverse_dynamics_with_actuators(robot: &Robot, q: &[f64], qd: &[f64], qdd: &[f64]) -> Vec<f64> {
+    let rigid = Robot::new(robot.model().clone())
+        .with_gravity(robot.gravity().into())
+        .unwrap();
+    let mut ws = DynamicsWorkspace::new(&rigid);
+    let mut tau = vec![0.0; robot.dof()];
+    inverse_dynamics(&rigid, &mut ws, q, qd, qdd, &mut tau).unwrap();
+    for (j, t) in tau.iter_mut().enumerate() {
+        *t += actuator_effort(&robot.actuators()[j], qd[j], qdd[j]);
+    }
+    tau
+}
+
+fn desired(n: usize, t: f64) -> Vec<DesiredState> {
+    trajectories(n).iter().map(|tr| tr.evaluate(t)).collect()
+}
+
+/// On the trajectory with exact estimates, VDC is computed-torque control: `τ = ID(q, q̇, q̈_d) + I_m q̈_d
+/// + f(q̇)`, whatever the gains, since every velocity error vanishes.
+#[test]
+fn on_the_trajectory_with_exact_estimates_the_torque_is_the_inverse_dynamics() {
+    let robot = tree_robot();
+    let n = robot.dof();
+    let t = 0.37;
+    let d = desired(n, t);
+    let q: Vec<f64> = d.iter().map(|d| d.position).collect();
+    let qd: Vec<f64> = d.iter().map(|d| d.velocity).collect();
+    let qdd: Vec<f64> = d.iter().map(|d| d.acceleration).collect();
+    let expected = inverse_dynamics_with_actuators(&robot, &q, &qd, &qdd);
+    let scale = 1.0 + expected.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    for parameterization in [Parameterization::Zhu13, Parameterization::Physical10] {
+        for gains in [zero_gains(n), distinct_gains(n)] {
+            let mut c = controller(&robot, settings(gains, parameterization, 1.0));
+            let mut tau = vec![0.0; n];
+            c.step(t, &q, &qd, &mut tau).unwrap();
+            for j in 0..n {
+                // Rounding only: measured 3e-17 relative to the largest effort, so 1e-14 (well inside the
+                // 1e-10 asked of it) still leaves room for a different order of the same sums.
+                assert!(
+                    (tau[j] - expected[j]).abs() <= 1e-14 * scale,
+                    "{parameterization:?} joint {}: {} vs {}",
+                    robot.model().joints()[j].name,
+                    tau[j],
+                    expected[j]
+                );
+            }
+        }
+    }
+    // Every joint carries weight and inertia here: a test of sums that are zero proves nothing.
+    assert!(expected.iter().all(|x| x.abs() > 0.1), "{expected:?}");
+}
+
+/// World poses of every body, composed from each joint's own placement (not the compiled joints).
+fn world_poses(model: &Model, q: &[f64]) -> Vec<Transform> {
+    let mut world = vec![Transform::identity(); model.bodies().len()];
+    for (j, joint) in model.joints().iter().enumerate() {
+        world[joint.child_body] = world[joint.parent_body].compose(&joint.placement_at(q[j]));
+    }
+    world
+}
+
+/// `[v; ω]` of every body in its own frame when the joints move at `rate` from `q`: a central difference
+/// of the world poses.
+fn body_velocities_by_differences(model: &Model, q: &[f64], rate: &[f64]) -> Vec<SpatialVector> {
+    let h = 1e-6;
+    let shifted =
+        |sign: f64| -> Vec<f64> { q.iter().zip(rate).map(|(q, r)| q + sign * h * r).collect() };
+    let (w0, wp, wm) = (
+        world_poses(model, q),
+        world_poses(model, &shifted(1.0)),
+        world_poses(model, &shifted(-1.0)),
+    );
+    (0..w0.len())
+        .map(|b| {
+            let r = w0[b].rotation;
+            let lin = r.transpose() * (wp[b].translation - wm[b].translation) / (2.0 * h);
+            let skew = r.transpose() * (wp[b].rotation - wm[b].rotation) / (2.0 * h);
+            let ang = Vector3::new(skew[(2, 1)], skew[(0, 2)], skew[(1, 0)]);
+            SpatialVector::new(lin.x, lin.y, lin.z, ang.x, ang.y, ang.z)
+        })
+        .collect()
+}
+
+fn assert_close(what: &str, ours: &SpatialVector, theirs: &SpatialVector, tolerance: f64) {
+    let gap = (ours - theirs).amax();
+    assert!(
+        gap <= tolerance * (1.0 + theirs.amax()),
+        "{what}: {ours:?} vs {theirs:?} (gap {gap:e})"
+    );
+}
+
+/// `V = J(q) q̇` and `V_r = J(q) q̇_r` at every body, from finite differences of the world poses, with
+/// `q̇_r = q̇_d + λ (q_d - q)` computed here.
+#[test]
+fn measured_and_required_velocities_match_finite_differences_of_the_poses() {
+    let robot = tree_robot();
+    let model = robot.model();
+    let n = robot.dof();
+    let (t, q, qd) = off_trajectory_state();
+    let gains = distinct_gains(n);
+    let d = desired(n, t);
+    let qd_r: Vec<f64> = (0..n)
+        .map(|j| d[j].velocity + gains[j].lambda * (d[j].position - q[j]))
+        .collect();
+    let qdd_r: Vec<f64> = (0..n)
+        .map(|j| d[j].acceleration + gains[j].lambda * (d[j].velocity - qd[j]))
+        .collect();
+    let mut c = controller(&robot, settings(gains, Parameterization::Zhu13, 0.5));
+    let mut tau = vec![0.0; n];
+    c.step(t, &q, &qd, &mut tau).unwrap();
+    let snap = c.snapshot();
+    for j in 0..n {
+        assert!((snap.qd_r[j] - qd_r[j]).abs() < 1e-14, "q̇_r of joint {j}");
+        assert!((snap.qdd_r[j] - qdd_r[j]).abs() < 1e-14, "q̈_r of joint {j}");
+        assert!((snap.qd_r[j] - qd[j]).abs() > 0.1, "q̇_r must differ from q̇");
+    }
+    let v = body_velocities_by_differences(model, &q, &qd);
+    let v_r = body_velocities_by_differences(model, &q, &qd_r);
+    for joint in model.joints() {
+        let b = joint.child_body;
+        // Measured: 6.4e-11 at most (the central difference's rounding at h = 1e-6).
+        assert_close(&joint.name, &snap.velocities[b], &v[b], 2e-10);
+        assert_close(&joint.name, &snap.velocities_r[b], &v_r[b], 2e-10);
+        assert!((snap.velocities_r[b] - snap.velocities[b]).amax() > 0.05);
+    }
+}
+
+/// `d/dt V_r` (gravity off) against a central difference in time of `V_r` along the measured motion
+/// `q(t) = q + (t - t₀) q̇`, where `q̇_r` changes through `q̇_d(t)` and `q(t)`. With gravity on, the
+/// difference is the root's acceleration `-g` carried into each body frame.
+#[test]
+fn required_accelerations_match_a_finite_difference_in_time() {
+    let with_gravity = tree_robot();
+    let weightless = with_gravity.clone().with_gravity([0.0; 3]).unwrap();
+    let model = weightless.model();
+    let n = weightless.dof();
+    let (t, q, qd) = off_trajectory_state();
+    let h = 1e-5;
+    let required_at = |robot: &Robot, dt: f64| {
+        let mut s = settings(distinct_gains(n), Parameterization::Zhu13, 0.5);
+        s.adaptive = false;
+        let mut c = controller(robot, s);
+        let qt: Vec<f64> = q.iter().zip(&qd).map(|(q, v)| q + dt * v).collect();
+        let mut tau = vec![0.0; n];
+        c.step(t + dt, &qt, &qd, &mut tau).unwrap();
+        c.snapshot().clone()
+    };
+    let now = required_at(&weightless, 0.0);
+    let after = required_at(&weightless, h);
+    let before = required_at(&weightless, -h);
+    let heavy = required_at(&with_gravity, 0.0);
+    let world = world_poses(model, &q);
+    let up = -with_gravity.gravity();
+    for joint in model.joints() {
+        let b = joint.child_body;
+        let difference = (after.velocities_r[b] - before.velocities_r[b]) / (2.0 * h);
+        // Measured: 1.2e-10 at most (the central difference at h = 1e-5).
+        assert_close(&joint.name, &now.accelerations_r[b], &difference, 4e-10);
+        let gravity_in_body = world[b].rotation.transpose() * up;
+        let folded = heavy.accelerations_r[b] - now.accelerations_r[b];
+        assert!(
+            (linear(&folded) - gravity_in_body).amax() < 1e-12,
+            "{}",
+            joint.name
+        );
+        assert!(angular(&folded).amax() < 1e-12, "{}", joint.name);
+    }
+}
+
+/// `e_b = V_r - V` per body and `e_qj = q̇_r - q̇` per joint, from the snapshot.
+fn velocity_errors(c: &VdcController, robot: &Robot, qd: &[f64]) -> (Vec<SpatialVector>, Vec<f64>) {
+    let snap = c.snapshot();
+    let body: Vec<SpatialVector> = (0..robot.model().bodies().len())
+        .map(|b| snap.velocities_r[b] - snap.velocities[b])
+        .collect();
+    let joint: Vec<f64> = (0..robot.dof()).map(|j| snap.qd_r[j] - qd[j]).collect();
+    (body, joint)
+}
+
+/// The adaptation signal as the estimates move: `s = Δθ̂ / (ρ Δt)` over a step short enough that no
+/// bound is reached.
+fn signal_from_one_update(robot: &Robot, c: &mut VdcController, q: &[f64], qd: &[f64]) -> Vec<f64> {
+    let before = c.parameters().estimate.clone();
+    let t = c.snapshot().time;
+    let dt = 1e-7;
+    let mut tau = vec![0.0; robot.dof()];
+    c.step(t + dt, q, qd, &mut tau).unwrap();
+    let p = c.parameters();
+    (0..p.len())
+        .map(|i| (p.estimate[i] - before[i]) / (p.rho[i] * dt))
+        .collect()
+}
+
+/// Virtual power summed over the tree: `Σ_j e_qj τ_j = sᵀθ̂ + Σ_b e_bᵀ K_b e_b + Σ_j k_j e_qj²`. It ties
+/// the adaptation signal `s = Yᵀ(V_r - V)` to the torques: a wrong signal, a force lost in the backward
+/// pass or a wrong damping term breaks it.
+#[test]
+fn virtual_power_of_the_torques_equals_the_signal_times_the_estimates_plus_the_damping() {
+    let robot = tree_robot();
+    let n = robot.dof();
+    let (t, q, qd) = off_trajectory_state();
+    for parameterization in [Parameterization::Zhu13, Parameterization::Physical10] {
+        for gains in [zero_gains(n), distinct_gains(n)] {
+            let mut c = controller(&robot, settings(gains.clone(), parameterization, 0.6));
+            let mut tau = vec![0.0; n];
+            c.step(t, &q, &qd, &mut tau).unwrap();
+            let (e_body, e_joint) = velocity_errors(&c, &robot, &qd);
+            let estimates = c.parameters().estimate.clone();
+            let s = signal_from_one_update(&robot, &mut c, &q, &qd);
+            let joint_power: f64 = (0..n).map(|j| e_joint[j] * tau[j]).sum();
+            let model_power: f64 = s.iter().zip(&estimates).map(|(s, th)| s * th).sum();
+            let mut damping_power = 0.0;
+            for (j, joint) in robot.model().joints().iter().enumerate() {
+                let e = &e_body[joint.child_body];
+                damping_power += (0..6)
+                    .map(|i| gains[j].k_body[i] * e[i] * e[i])
+                    .sum::<f64>();
+                damping_power += gains[j].k_joint * e_joint[j] * e_joint[j];
+            }
+            let expected = model_power + damping_power;
+            // Measured: 2.6e-11 relative at most (the signal is a difference quotient over Δt = 1e-7).
+            assert!(
+                (joint_power - expected).abs() <= 1e-10 * (1.0 + joint_power.abs()),
+                "{parameterization:?}: {joint_power} vs {model_power} + {damping_power}"
+            );
+            assert!(model_power.abs() > 0.1, "{model_power}");
+        }
+    }
+}
+
+/// The certificate's parameter term `Σ (θ - θ̂)²/(2ρ)` falls at the rate `(θ - θ̂)ᵀ s`, and by the power
+/// identity `(θ - θ̂)ᵀ s = Σ_j e_qj (τ_j(θ) - τ_j(θ̂))` with zero gains: the torques of a controller that
+/// knows the true parameters against one that estimates them.
+#[test]
+fn the_certificate_parameter_term_falls_as_the_torques_of_exact_and_estimated_models_say() {
+    let truth = tree_robot();
+    let n = truth.dof();
+    let (_, q, qd) = off_trajectory_state();
+    // Constant desired positions keep V_r fixed between the two steps: only the estimates change ν.
+    let holding = || -> Vec<Box<dyn JointTrajectory>> {
+        (0..n)
+            .map(|j| -> Box<dyn JointTrajectory> { Box::new(ConstantTrajectory(0.1 * j as f64)) })
+            .collect()
+    };
+    for parameterization in [Parameterization::Zhu13, Parameterization::Physical10] {
+        let build = |fraction: f64| {
+            VdcController::new(
+                truth.clone(),
+                settings(zero_gains(n), parameterization, fraction),
+                holding(),
+            )
+            .unwrap()
+        };
+        let mut exact = build(1.0);
+        let mut estimated = build(0.5);
+        // Different gains per parameter show a signal scaled by the wrong ρ.
+        for i in 0..estimated.parameters().len() {
+            estimated
+                .set_adaptation_gain(i, 0.5 + 0.01 * i as f64)
+                .unwrap();
+        }
+        let mut tau_exact = vec![0.0; n];
+        let mut tau_estimated = vec![0.0; n];
+        exact.step(0.0, &q, &qd, &mut tau_exact).unwrap();
+        estimated.step(0.0, &q, &qd, &mut tau_estimated).unwrap();
+        let (_, e_joint) = velocity_errors(&estimated, &truth, &qd);
+        let rate: f64 = (0..n)
+            .map(|j| e_joint[j] * (tau_exact[j] - tau_estimated[j]))
+            .sum();
+
+        // ν is quadratic in the estimates: the rate from steps of Δt and 2Δt, extrapolated to Δt → 0
+        // (Richardson), leaves only rounding.
+        let zero_forces = vec![SpatialVector::zeros(); truth.model().bodies().len()];
+        let velocities = estimated.snapshot().velocities.clone();
+        let quotient = |dt: f64| {
+            let mut c = build(0.5);
+            for i in 0..c.parameters().len() {
+                c.set_adaptation_gain(i, 0.5 + 0.01 * i as f64).unwrap();
+            }
+            let mut tau = vec![0.0; n];
+            c.step(0.0, &q, &qd, &mut tau).unwrap();
+            let mut monitor = StabilityMonitor::new(&c, &truth);
+            let before = monitor.observe(&c, &truth, &q, &qd, &zero_forces, &velocities);
+            c.step(dt, &q, &qd, &mut tau).unwrap();
+            let after = monitor.observe(&c, &truth, &q, &qd, &zero_forces, &velocities);
+            (after - before) / dt
+        };
+        let dt = 1e-6;
+        let difference = 2.0 * quotient(dt) - quotient(2.0 * dt);
+        let gap = (difference + rate).abs() / (1.0 + rate.abs());
+        // Measured: 1.1e-10 relative at most (rounding of ν over Δt = 1e-6).
+        assert!(
+            gap <= 3e-10,
+            "{parameterization:?}: dν/dt {difference} vs -(θ - θ̂)ᵀ s {}",
+            -rate
+        );
+        assert!(rate.abs() > 0.1, "{rate}");
+    }
+}
