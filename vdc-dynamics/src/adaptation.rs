@@ -29,14 +29,21 @@ impl Default for BoundRule {
 }
 
 impl BoundRule {
-    /// Checks `0 < lower ≤ initial ≤ upper` and `lower ≤ 1 ≤ upper` (the true value must be admissible).
+    /// Checks `0 ≤ lower ≤ initial ≤ upper` and `lower ≤ 1 ≤ upper` (the true value must be admissible;
+    /// `lower = 0` lets an estimate reach zero, never change sign).
     pub fn validate(&self) -> Result<(), DynamicsError> {
         let BoundRule {
             initial_fraction: i,
             lower_fraction: l,
             upper_fraction: u,
         } = *self;
-        let ok = [i, l, u].iter().all(|x| x.is_finite()) && (0.0..=1.0).contains(&l) && u >= 1.0;
+        if !i.is_finite() {
+            return Err(DynamicsError::InvalidParameter {
+                what: "adaptation initial_fraction".to_string(),
+                message: format!("{i} is not finite"),
+            });
+        }
+        let ok = l.is_finite() && u.is_finite() && (0.0..=1.0).contains(&l) && u >= 1.0;
         if !ok {
             return Err(DynamicsError::InvalidParameter {
                 what: "adaptation bounds".to_string(),
@@ -154,5 +161,74 @@ mod tests {
         assert_eq!(p.estimate[0], 2.0);
         p.update(&[-0.01], 1.0);
         assert!((p.estimate[0] - 1.9).abs() < 1e-12);
+    }
+
+    #[test]
+    fn validation_accepts_the_documented_range_and_names_what_is_wrong() {
+        let rule = |initial_fraction, lower_fraction, upper_fraction| BoundRule {
+            initial_fraction,
+            lower_fraction,
+            upper_fraction,
+        };
+        // The ends of the documented range are admissible: 0 ≤ lower ≤ initial ≤ upper, lower ≤ 1 ≤ upper.
+        for ok in [
+            rule(0.0, 0.0, 1.0),
+            rule(1.0, 1.0, 1.0),
+            rule(0.1, 0.1, 10.0),
+            rule(10.0, 0.5, 10.0),
+        ] {
+            assert!(ok.validate().is_ok(), "{ok:?}");
+        }
+        for (bad, names) in [
+            (rule(1.0, 1.5, 10.0), ["lower_fraction", "1.5"]),
+            (rule(1.0, -0.1, 10.0), ["lower_fraction", "-0.1"]),
+            (rule(1.0, 0.1, 0.9), ["upper_fraction", "0.9"]),
+            (rule(1.0, f64::NAN, 10.0), ["lower_fraction", "NaN"]),
+            (rule(f64::INFINITY, 0.1, 10.0), ["initial_fraction", "inf"]),
+            (rule(1.0, 0.1, f64::INFINITY), ["upper_fraction", "inf"]),
+            (rule(0.05, 0.1, 10.0), ["initial_fraction", "0.05"]),
+            (rule(11.0, 0.1, 10.0), ["initial_fraction", "11"]),
+        ] {
+            let message = bad.validate().unwrap_err().to_string();
+            for name in names {
+                assert!(message.contains(name), "{bad:?}: {message}");
+            }
+        }
+    }
+
+    #[test]
+    fn the_margin_applies_up_to_and_including_its_own_size() {
+        let rule = BoundRule {
+            initial_fraction: 2.0,
+            lower_fraction: 0.5,
+            upper_fraction: 4.0,
+        };
+        assert_eq!(rule.apply(1e-3, 1e-3), (2e-3, -1e-3, 1e-3));
+        assert_eq!(rule.apply(-1e-3, 1e-3), (-2e-3, -1e-3, 1e-3));
+        assert_eq!(rule.apply(2e-3, 1e-3), (4e-3, 1e-3, 8e-3));
+    }
+
+    #[test]
+    fn push_clamps_and_update_integrates_rho_s_dt_between_the_bounds() {
+        let mut p = ProjectedEstimates::with_capacity(4);
+        assert!(p.is_empty());
+        p.push(5.0, 0.5, 2.0, 1.0); // above: clamped on push
+        p.push(0.1, 0.5, 2.0, 1.0); // below: clamped on push
+        p.push(1.0, 0.5, 2.0, 2.0);
+        p.push(1.0, 0.5, 2.0, 0.0); // ρ = 0: frozen
+        assert_eq!((p.len(), p.is_empty()), (4, false));
+        assert_eq!(p.estimate, [2.0, 0.5, 1.0, 1.0]);
+        assert_eq!((p.lower[1], p.upper[1], p.rho[2]), (0.5, 2.0, 2.0));
+        // θ̂ + Δt ρ s = 1 + 0.25·2·0.2 = 1.1 for the third; the first moves down off its upper bound.
+        p.update(&[-0.4, 0.3, 0.2, 1e6], 0.25);
+        assert!((p.estimate[0] - 1.9).abs() < 1e-15, "{:?}", p.estimate);
+        assert!((p.estimate[1] - 0.575).abs() < 1e-15, "{:?}", p.estimate);
+        assert!((p.estimate[2] - 1.1).abs() < 1e-15, "{:?}", p.estimate);
+        assert_eq!(p.estimate[3], 1.0);
+        // The lower clamp: a large negative signal stops at the lower bound, and stays there.
+        p.update(&[-100.0, -100.0, -100.0, -100.0], 1.0);
+        assert_eq!(p.estimate, [0.5, 0.5, 0.5, 1.0]);
+        p.update(&[-1.0; 4], 1.0);
+        assert_eq!(p.estimate, [0.5, 0.5, 0.5, 1.0]);
     }
 }

@@ -398,11 +398,17 @@ impl VdcController {
         snap.time = t;
         for (j, trajectory) in self.trajectories.iter().enumerate() {
             let d = trajectory.evaluate(t);
-            if !(d.position.is_finite() && d.velocity.is_finite() && d.acceleration.is_finite()) {
+            // The first non-finite one of the three, by name, so that the message says which it is.
+            let values = [
+                ("desired position", d.position),
+                ("desired velocity", d.velocity),
+                ("desired acceleration", d.acceleration),
+            ];
+            if let Some(&(what, value)) = values.iter().find(|(_, x)| !x.is_finite()) {
                 return Err(DynamicsError::NonFinite {
-                    what: "desired trajectory",
+                    what,
                     joint: model.joints()[j].name.clone(),
-                    value: d.position + d.velocity + d.acceleration,
+                    value,
                 });
             }
             let lambda = self.settings.gains[j].lambda;

@@ -17,8 +17,9 @@
 use nalgebra::{Matrix3, Vector3};
 use vdc_dynamics::trajectory::ConstantTrajectory;
 use vdc_dynamics::{
-    Actuator, BoundRule, ControllerSettings, DesiredState, DynamicsWorkspace, JointGains,
-    JointTrajectory, Parameterization, Robot, StabilityMonitor, VdcController, inverse_dynamics,
+    Actuator, BoundRule, ControllerSettings, DesiredState, DynamicsWorkspace, ExternalLoad,
+    ExternalWrenches, JointGains, JointTrajectory, Parameterization, Robot, StabilityMonitor,
+    VdcController, inverse_dynamics, inverse_dynamics_with_external,
 };
 use vdc_graph::spatial::{SpatialVector, Transform, angular, linear};
 use vdc_graph::{Inertial, JointSpec, Model, RobotBuilder};
@@ -538,4 +539,466 @@ fn the_certificate_parameter_term_falls_as_the_torques_of_exact_and_estimated_mo
         );
         assert!(rate.abs() > 0.1, "{rate}");
     }
+}
+
+/// With ideal viscous-free actuators and the two-column joint regressor, the torque on the trajectory is
+/// again the inverse dynamics, now with the exact Coulomb sign law.
+#[test]
+fn without_the_viscous_column_and_with_exact_signs_the_torque_is_still_the_inverse_dynamics() {
+    let mut robot = Robot::new(tree_model())
+        .with_gravity([0.0, 0.3, -9.81])
+        .unwrap();
+    let names: Vec<String> = robot.model().joint_names().map(str::to_string).collect();
+    for (j, name) in names.iter().enumerate() {
+        let actuator = Actuator {
+            rotor_inertia: 0.1 + 0.05 * j as f64,
+            coulomb: 0.2 + 0.1 * j as f64,
+            viscous: 0.0,
+            coulomb_smoothing: 0.0,
+        };
+        robot = robot.with_actuator(name, actuator).unwrap();
+    }
+    let n = robot.dof();
+    let t = 1.1;
+    let d = desired(n, t);
+    let q: Vec<f64> = d.iter().map(|d| d.position).collect();
+    let qd: Vec<f64> = d.iter().map(|d| d.velocity).collect();
+    let qdd: Vec<f64> = d.iter().map(|d| d.acceleration).collect();
+    let rigid = Robot::new(robot.model().clone())
+        .with_gravity(robot.gravity().into())
+        .unwrap();
+    let mut ws = DynamicsWorkspace::new(&rigid);
+    let mut expected = vec![0.0; n];
+    inverse_dynamics(&rigid, &mut ws, &q, &qd, &qdd, &mut expected).unwrap();
+    for (j, e) in expected.iter_mut().enumerate() {
+        let a = robot.actuators()[j];
+        *e += a.rotor_inertia * qdd[j] + a.coulomb * qd[j].signum();
+    }
+    let mut s = settings(distinct_gains(n), Parameterization::Zhu13, 1.0);
+    s.viscous = false;
+    s.coulomb_smoothing = 0.0;
+    let mut c = controller(&robot, s);
+    assert_eq!(c.actuator_parameters_per_joint(), 2);
+    let mut tau = vec![0.0; n];
+    c.step(t, &q, &qd, &mut tau).unwrap();
+    let scale = 1.0 + expected.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    let gap = (0..n)
+        .map(|j| (tau[j] - expected[j]).abs())
+        .fold(0.0, f64::max)
+        / scale;
+    eprintln!("MEASURE sign-law gap {gap:e}");
+    for j in 0..n {
+        // Rounding only (measured 0 to 4e-17 relative).
+        assert!((tau[j] - expected[j]).abs() <= 1e-14 * scale, "joint {j}");
+    }
+}
+
+/// The parameter vector's layout, its nominal values, its initial estimates and its bounds.
+#[test]
+fn parameters_are_laid_out_body_by_body_then_joint_by_joint_within_their_bounds() {
+    let robot = tree_robot();
+    let n = robot.dof();
+    for (parameterization, p) in [
+        (Parameterization::Zhu13, 13),
+        (Parameterization::Physical10, 10),
+    ] {
+        for viscous in [true, false] {
+            let mut s = settings(distinct_gains(n), parameterization, 0.5);
+            s.viscous = viscous;
+            let c = controller(&robot, s.clone());
+            let columns = if viscous { 3 } else { 2 };
+            assert_eq!(c.parameters_per_body(), p);
+            assert_eq!(c.actuator_parameters_per_joint(), columns);
+            assert_eq!(c.parameters().len(), n * (p + columns));
+            assert!(!c.parameters().is_empty());
+            assert_eq!(c.settings(), &s);
+            assert_eq!(c.robot().model().name(), "branching_tree");
+            let nominal = c.nominal_parameters();
+            let estimates = c.parameters();
+            for j in 0..n {
+                let inertia = &robot.inertias()[j + 1];
+                let body: Vec<f64> = match parameterization {
+                    Parameterization::Zhu13 => inertia.zhu_parameters().as_slice().to_vec(),
+                    Parameterization::Physical10 => {
+                        inertia.physical_parameters().as_slice().to_vec()
+                    }
+                };
+                assert_eq!(&nominal[j * p..(j + 1) * p], body.as_slice(), "body {j}");
+                let a = c.actuator_offset(j);
+                assert_eq!(a, n * p + j * columns);
+                let actuator = robot.actuators()[j];
+                assert_eq!(nominal[a], actuator.rotor_inertia);
+                assert_eq!(nominal[a + 1], actuator.coulomb);
+                if viscous {
+                    assert_eq!(nominal[a + 2], actuator.viscous);
+                }
+                for i in (j * p..(j + 1) * p).chain(a..a + columns) {
+                    let rho = if i < n * p {
+                        s.gains[j].rho_body
+                    } else {
+                        s.gains[j].rho_joint
+                    };
+                    assert_eq!(estimates.rho[i], rho, "ρ of parameter {i}");
+                }
+            }
+            // The documented rule: θ̂(0) = θ/2 and bounds [0.1 θ, 10 θ] (ends swapped for a negative θ),
+            // or ±margin when |θ| is within the margin (a tenth of the largest magnitude of the
+            // parameter's group: mass, first moments, second moments; 1e-3 of |θ| for an actuator).
+            let groups: &[std::ops::Range<usize>] = if p == 13 {
+                &[0..1, 1..4, 4..13]
+            } else {
+                &[0..1, 1..4, 4..10]
+            };
+            let mut margins = vec![0.0; estimates.len()];
+            for j in 0..n {
+                for g in groups {
+                    let range = j * p + g.start..j * p + g.end;
+                    let largest = nominal[range.clone()]
+                        .iter()
+                        .fold(0.0f64, |m, x| m.max(x.abs()));
+                    margins[range].fill(0.1 * largest);
+                }
+            }
+            for i in n * p..estimates.len() {
+                margins[i] = 1e-3 * nominal[i].abs();
+            }
+            let mut by_margin = 0;
+            for i in 0..estimates.len() {
+                let (lo, hi, x) = (estimates.lower[i], estimates.upper[i], nominal[i]);
+                assert_eq!(estimates.estimate[i], 0.5 * x, "estimate {i}");
+                let expected = if x.abs() <= margins[i] {
+                    by_margin += 1;
+                    (-margins[i], margins[i])
+                } else {
+                    let (a, b) = (0.1 * x, 10.0 * x);
+                    (a.min(b), a.max(b))
+                };
+                assert_eq!((lo, hi), expected, "bounds of parameter {i}");
+            }
+            assert!(
+                by_margin > 0 && by_margin < estimates.len() / 2,
+                "{by_margin}"
+            );
+        }
+    }
+}
+
+/// Parameters whose nominal value is zero get an absolute margin: a tenth of the largest magnitude in
+/// their group, 1e-3 when the whole group is zero; actuator parameters never go below zero.
+#[test]
+fn zero_parameters_get_group_margins_and_actuators_a_floor_at_zero() {
+    // A box whose mass centre lies on x: m r_y = m r_z = 0 and no products of inertia.
+    let model = RobotBuilder::new("one")
+        .link("base")
+        .body(
+            "link",
+            Inertial::solid_box(2.0, [0.25, 0.0, 0.0], [0.5, 0.1, 0.1]),
+        )
+        .revolute("j", "base", "link", JointSpec::new().axis([0.0, 1.0, 0.0]))
+        .build()
+        .unwrap();
+    let point = RobotBuilder::new("point")
+        .link("base")
+        .body("link", Inertial::point_mass(2.0, [0.0; 3]))
+        .revolute("j", "base", "link", JointSpec::new())
+        .build()
+        .unwrap();
+    let hold = || -> Vec<Box<dyn JointTrajectory>> { vec![Box::new(ConstantTrajectory(0.0))] };
+    let gains = vec![JointGains::default()];
+    let robot = Robot::new(model)
+        .with_actuators(Actuator {
+            rotor_inertia: 0.5,
+            coulomb: 0.0,
+            viscous: 0.0,
+            coulomb_smoothing: 0.0,
+        })
+        .unwrap();
+    let c = VdcController::new(
+        robot,
+        settings(gains.clone(), Parameterization::Zhu13, 1.0),
+        hold(),
+    )
+    .unwrap();
+    let e = c.parameters();
+    let first_moment = 2.0 * 0.25;
+    for i in [2, 3] {
+        assert_eq!(
+            (e.lower[i], e.upper[i]),
+            (-0.1 * first_moment, 0.1 * first_moment)
+        );
+    }
+    // Zhu's second-moment group: m r_x² is its largest entry here.
+    let second = 2.0 * 0.25 * 0.25;
+    let largest = (4..13)
+        .map(|i| c.nominal_parameters()[i].abs())
+        .fold(0.0, f64::max);
+    assert_eq!(largest, second);
+    for i in [5, 6, 7, 8, 9] {
+        assert_eq!(
+            (e.lower[i], e.upper[i]),
+            (-0.1 * second, 0.1 * second),
+            "{i}"
+        );
+    }
+    // Coulomb and viscous are 0: the margin would allow -1e-6, the floor keeps them at 0 and above.
+    let a = c.actuator_offset(0);
+    assert_eq!((e.lower[a], e.upper[a]), (0.05, 5.0));
+    for i in [a + 1, a + 2] {
+        assert_eq!(
+            (e.lower[i], e.upper[i], e.estimate[i]),
+            (0.0, 1e-6, 0.0),
+            "{i}"
+        );
+    }
+    // A point mass at the origin: every first and second moment is zero, margin 1e-3.
+    let c = VdcController::new(
+        Robot::new(point),
+        settings(gains, Parameterization::Physical10, 1.0),
+        hold(),
+    )
+    .unwrap();
+    let e = c.parameters();
+    for i in 1..10 {
+        assert_eq!((e.lower[i], e.upper[i]), (-1e-3, 1e-3), "{i}");
+    }
+    assert_eq!((e.lower[0], e.upper[0]), (0.2, 20.0));
+}
+
+/// The estimates move only between steps that advance in time, only in the adaptive mode, never past
+/// their bounds, and not at all where ρ = 0.
+#[test]
+fn the_estimates_move_forward_in_time_only_when_adaptive_and_never_where_rho_is_zero() {
+    let robot = tree_robot();
+    let n = robot.dof();
+    let (t, q, qd) = off_trajectory_state();
+    let mut frozen_settings = settings(distinct_gains(n), Parameterization::Zhu13, 0.5);
+    frozen_settings.adaptive = false;
+    let mut frozen = controller(&robot, frozen_settings);
+    let mut c = controller(
+        &robot,
+        settings(distinct_gains(n), Parameterization::Zhu13, 0.5),
+    );
+    c.set_adaptation_gain(0, 0.0).unwrap();
+    let initial = c.parameters().estimate.clone();
+    let mut tau = vec![0.0; n];
+    c.step(t, &q, &qd, &mut tau).unwrap();
+    frozen.step(t, &q, &qd, &mut tau).unwrap();
+    assert_eq!(
+        c.parameters().estimate,
+        initial,
+        "the first step has no interval to integrate"
+    );
+    c.step(t - 0.01, &q, &qd, &mut tau).unwrap();
+    assert_eq!(
+        c.parameters().estimate,
+        initial,
+        "a step back in time integrates nothing"
+    );
+    c.step(t + 1.0, &q, &qd, &mut tau).unwrap();
+    frozen.step(t + 1.0, &q, &qd, &mut tau).unwrap();
+    let moved = &c.parameters().estimate;
+    assert_eq!(moved[0], initial[0], "ρ = 0 freezes the parameter");
+    assert!((1..moved.len()).filter(|&i| moved[i] != initial[i]).count() > moved.len() / 2);
+    let p = c.parameters();
+    assert!((0..p.len()).all(|i| p.lower[i] <= p.estimate[i] && p.estimate[i] <= p.upper[i]));
+    // One second at these gains drives some estimates onto their bounds.
+    assert!((0..p.len()).any(|i| p.estimate[i] == p.lower[i] || p.estimate[i] == p.upper[i]));
+    assert_eq!(frozen.parameters().estimate, initial);
+}
+
+/// The desired state the controller reports is its trajectories'; known loads are kept and forgotten.
+#[test]
+fn desired_states_and_known_loads_are_reported() {
+    let robot = tree_robot();
+    let n = robot.dof();
+    let mut c = controller(
+        &robot,
+        settings(distinct_gains(n), Parameterization::Zhu13, 1.0),
+    );
+    let mut out = vec![DesiredState::default(); n];
+    c.desired_at(0.9, &mut out);
+    assert_eq!(out, desired(n, 0.9));
+    let load = ExternalLoad::weight(
+        robot.model(),
+        "right_hand",
+        1.0,
+        [0.0; 3],
+        [0.0, 0.0, -9.81],
+    )
+    .unwrap();
+    c.add_known_load(load).unwrap();
+    assert_eq!(c.known_loads().len(), 1);
+    c.clear_known_loads();
+    assert!(c.known_loads().is_empty());
+}
+
+/// Bad settings and bad trajectories are errors that name the joint or the setting at fault.
+#[test]
+fn bad_settings_and_trajectories_name_the_culprit() {
+    let robot = tree_robot();
+    let n = robot.dof();
+    let error = |s: ControllerSettings, trajectories: Vec<Box<dyn JointTrajectory>>| {
+        VdcController::new(robot.clone(), s, trajectories)
+            .unwrap_err()
+            .to_string()
+    };
+    let good = || settings(distinct_gains(n), Parameterization::Zhu13, 1.0);
+    let mut short = good();
+    short.gains.pop();
+    let e = error(short, trajectories(n));
+    assert!(
+        e.contains("controller gains") && e.contains("expected 5") && e.contains("got 4"),
+        "{e}"
+    );
+    let e = error(good(), trajectories(n - 1));
+    assert!(e.contains("trajectories") && e.contains("got 4"), "{e}");
+    let with = |change: &dyn Fn(&mut JointGains)| {
+        let mut s = good();
+        change(&mut s.gains[2]);
+        s
+    };
+    for (what, s) in [
+        ("lambda = 0", with(&|g| g.lambda = 0.0)),
+        ("negative k_joint", with(&|g| g.k_joint = -1.0)),
+        ("NaN rho_body", with(&|g| g.rho_body = f64::NAN)),
+        ("negative rho_joint", with(&|g| g.rho_joint = -0.5)),
+        ("infinite K", with(&|g| g.k_body[4] = f64::INFINITY)),
+        ("negative K", with(&|g| g.k_body[0] = -2.0)),
+    ] {
+        let e = error(s, trajectories(n));
+        assert!(e.contains("gains of joint 'left_elbow'"), "{what}: {e}");
+    }
+    // Zero gains other than λ are admissible (the tests above run with them).
+    assert!(VdcController::new(robot.clone(), with(&|g| g.k_joint = 0.0), trajectories(n)).is_ok());
+    for smoothing in [-0.1, f64::NAN] {
+        let mut s = good();
+        s.coulomb_smoothing = smoothing;
+        let e = error(s, trajectories(n));
+        assert!(e.contains("coulomb_smoothing"), "{e}");
+    }
+    let mut bad_bounds = good();
+    bad_bounds.bounds.lower_fraction = 1.5;
+    let e = error(bad_bounds, trajectories(n));
+    assert!(e.contains("lower_fraction") && e.contains("1.5"), "{e}");
+
+    let mut broken = trajectories(n);
+    broken[3] = Box::new(vdc_dynamics::trajectory::ClosureTrajectory::new(
+        |t: f64| DesiredState {
+            position: 1.0 / (t - 0.5),
+            velocity: 0.0,
+            acceleration: 0.0,
+        },
+    ));
+    let mut c = VdcController::new(robot.clone(), good(), broken).unwrap();
+    let mut tau = vec![0.0; n];
+    let e = c
+        .step(0.5, &[0.0; 5], &[0.0; 5], &mut tau)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("desired position of joint 'right_shoulder'") && e.contains("inf"),
+        "{e}"
+    );
+    let e = c
+        .step(0.6, &[0.0; 5], &[0.0; 5], &mut tau[..4])
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("tau") && e.contains("got 4"), "{e}");
+    let e = c
+        .step(0.6, &[0.0; 5], &[0.0, 0.0, f64::NAN, 0.0, 0.0], &mut tau)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("left_elbow"), "{e}");
+}
+
+/// A load the controller is told about comes off the required cut forces: the torques change by what
+/// the inverse dynamics with that external wrench says the environment supplies, `-Jᵀ F_e`.
+#[test]
+fn a_known_load_changes_the_torques_as_the_inverse_dynamics_with_that_load_does() {
+    let robot = tree_robot();
+    let n = robot.dof();
+    let (t, q, qd) = off_trajectory_state();
+    let load = ExternalLoad::weight(
+        robot.model(),
+        "left_forearm",
+        1.5,
+        [0.1, 0.0, 0.02],
+        [0.0, 0.0, -9.81],
+    )
+    .unwrap();
+    let mut bare = controller(
+        &robot,
+        settings(distinct_gains(n), Parameterization::Zhu13, 0.7),
+    );
+    let mut told = controller(
+        &robot,
+        settings(distinct_gains(n), Parameterization::Zhu13, 0.7),
+    );
+    told.add_known_load(load).unwrap();
+    let (mut tau_bare, mut tau_told) = (vec![0.0; n], vec![0.0; n]);
+    bare.step(t, &q, &qd, &mut tau_bare).unwrap();
+    told.step(t, &q, &qd, &mut tau_told).unwrap();
+
+    let mut ws = DynamicsWorkspace::new(&robot);
+    let mut external = ExternalWrenches::new(robot.model());
+    external.set_loads(robot.model(), &q, &[load]).unwrap();
+    let qdd = vec![0.3; n];
+    let (mut free, mut loaded) = (vec![0.0; n], vec![0.0; n]);
+    inverse_dynamics(&robot, &mut ws, &q, &qd, &qdd, &mut free).unwrap();
+    inverse_dynamics_with_external(&robot, &mut ws, &q, &qd, &qdd, &mut external, &mut loaded)
+        .unwrap();
+    let gap = (0..n)
+        .map(|j| (tau_told[j] - tau_bare[j] - loaded[j] + free[j]).abs())
+        .fold(0.0, f64::max);
+    eprintln!("MEASURE known-load gap {gap:e}");
+    for j in 0..n {
+        let expected = loaded[j] - free[j];
+        // Measured: 2e-15 N·m at most.
+        assert!(
+            (tau_told[j] - tau_bare[j] - expected).abs() < 1e-12,
+            "joint {j}: {} vs {expected}",
+            tau_told[j] - tau_bare[j]
+        );
+    }
+    // The load hangs on the left arm: the right arm's joints do not feel it, the left ones and the waist do.
+    let names: Vec<&str> = robot.model().joint_names().collect();
+    for (j, name) in names.iter().enumerate() {
+        let moved = (tau_told[j] - tau_bare[j]).abs() > 1e-3;
+        assert_eq!(moved, !name.starts_with("right"), "{name}");
+    }
+}
+
+/// Finite but absurd measurements that overflow the dynamics give an error naming the first joint
+/// whose torque is not finite, never a non-finite torque passed on silently.
+#[test]
+fn an_overflowing_torque_is_an_error_naming_its_joint() {
+    let robot = tree_robot();
+    let n = robot.dof();
+    let mut c = controller(
+        &robot,
+        settings(distinct_gains(n), Parameterization::Zhu13, 1.0),
+    );
+    let mut tau = vec![0.0; n];
+    // q far off the trajectory makes q̇_r ≈ -λ q ≈ 1e200 as well: C(ω) V_r overflows.
+    let q = vec![0.1, 0.1, 0.1, 1e200, 0.1];
+    let qd = vec![0.0, 0.0, 0.0, 1e200, 0.0];
+    let e = c.step(0.0, &q, &qd, &mut tau).unwrap_err().to_string();
+    let first = tau
+        .iter()
+        .position(|x| !x.is_finite())
+        .expect("an overflow");
+    let name = &robot.model().joints()[first].name;
+    assert!(
+        e.contains("computed torque") && e.contains(&format!("'{name}'")),
+        "{e} ({tau:?})"
+    );
+    assert!(tau.iter().any(|x| x.is_finite()), "{tau:?}");
+    // Negative, non-finite and out-of-range adaptation gains are refused by index.
+    let e = c.set_adaptation_gain(3, -1.0).unwrap_err().to_string();
+    assert!(e.contains("parameter 3") && e.contains("-1"), "{e}");
+    let e = c.set_adaptation_gain(3, f64::NAN).unwrap_err().to_string();
+    assert!(e.contains("parameter 3") && e.contains("NaN"), "{e}");
+    let len = c.parameters().len();
+    let e = c.set_adaptation_gain(len, 1.0).unwrap_err().to_string();
+    assert!(e.contains(&format!("has {len} parameters")), "{e}");
 }
