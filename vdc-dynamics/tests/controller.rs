@@ -582,13 +582,8 @@ fn without_the_viscous_column_and_with_exact_signs_the_torque_is_still_the_inver
     let mut tau = vec![0.0; n];
     c.step(t, &q, &qd, &mut tau).unwrap();
     let scale = 1.0 + expected.iter().fold(0.0f64, |m, x| m.max(x.abs()));
-    let gap = (0..n)
-        .map(|j| (tau[j] - expected[j]).abs())
-        .fold(0.0, f64::max)
-        / scale;
-    eprintln!("MEASURE sign-law gap {gap:e}");
     for j in 0..n {
-        // Rounding only (measured 0 to 4e-17 relative).
+        // Rounding only (measured 9e-18 relative).
         assert!((tau[j] - expected[j]).abs() <= 1e-14 * scale, "joint {j}");
     }
 }
@@ -947,15 +942,11 @@ fn a_known_load_changes_the_torques_as_the_inverse_dynamics_with_that_load_does(
     inverse_dynamics(&robot, &mut ws, &q, &qd, &qdd, &mut free).unwrap();
     inverse_dynamics_with_external(&robot, &mut ws, &q, &qd, &qdd, &mut external, &mut loaded)
         .unwrap();
-    let gap = (0..n)
-        .map(|j| (tau_told[j] - tau_bare[j] - loaded[j] + free[j]).abs())
-        .fold(0.0, f64::max);
-    eprintln!("MEASURE known-load gap {gap:e}");
     for j in 0..n {
         let expected = loaded[j] - free[j];
-        // Measured: 2e-15 N·m at most.
+        // Measured: 1.1e-14 N·m at most.
         assert!(
-            (tau_told[j] - tau_bare[j] - expected).abs() < 1e-12,
+            (tau_told[j] - tau_bare[j] - expected).abs() < 3e-14,
             "joint {j}: {} vs {expected}",
             tau_told[j] - tau_bare[j]
         );
