@@ -14,7 +14,7 @@ use vdc::prelude::*;
 const PAYLOAD: f64 = 1.5; // kg, held at the tool frame
 const DURATION: f64 = 2.0; // s
 
-fn arm() -> Result<Model, GraphError> {
+pub(crate) fn arm() -> Result<Model, GraphError> {
     RobotBuilder::new("arm_with_tool")
         .link("base")
         .body(
@@ -46,15 +46,17 @@ fn arm() -> Result<Model, GraphError> {
         .build()
 }
 
-struct Outcome {
-    rms: f64,
-    tail: f64,
-    stability: StabilityReport,
-    estimates: Vec<(f64, f64, f64)>,
+/// What one run gives: the worst joint's RMS and second-half errors, the certificate, and the forearm's
+/// mass and first moment `m r_x` estimates every half second.
+pub(crate) struct Outcome {
+    pub(crate) rms: f64,
+    pub(crate) tail: f64,
+    pub(crate) stability: StabilityReport,
+    pub(crate) estimates: Vec<(f64, f64, f64)>,
 }
 
 /// One closed-loop run; the plant always carries the payload.
-fn run_case(
+pub(crate) fn run_case(
     robot: &Robot,
     adaptive: bool,
     told: bool,

@@ -73,7 +73,8 @@ fn root() -> &'static Path {
     Path::new(env!("CARGO_MANIFEST_DIR"))
 }
 
-/// The paper's robot, a 9-joint arm and a 55-joint humanoid (with a prismatic joint and general axes).
+/// The paper's robot, a 9-joint arm whose two fingers are prismatic joints, and a 55-joint humanoid
+/// (revolute joints only, general axes among them).
 fn robots() -> Vec<Model> {
     [
         "robots/dual_arm_3link/robot.urdf",

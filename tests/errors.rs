@@ -361,7 +361,7 @@ fn bad_dynamics_options_are_named() {
         (&["--gravity", "0,0"], &["--gravity", "X,Y,Z"]),
         (&["--gravity", "0,zero,0"], &["--gravity", "'zero'"]),
         (&["--armature", "-1"], &["--armature", "≥ 0"]),
-        (&["--armature", "inf"], &["--armature"]),
+        (&["--armature", "inf"], &["--armature", "'inf'", "finite"]),
         (&["--armature", "heavy"], &["--armature", "not a number"]),
     ];
     for (extra, names) in cases {

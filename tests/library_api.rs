@@ -116,7 +116,10 @@ fn names_at_the_boundary_are_checked() {
         .unwrap_err()
         .to_string();
     assert!(missing.contains("'elbow'"), "{missing}");
-    assert!(ExternalLoad::in_link(robot.model(), "gripper", SpatialVector::zeros()).is_err());
+    let unknown = ExternalLoad::in_link(robot.model(), "gripper", SpatialVector::zeros())
+        .unwrap_err()
+        .to_string();
+    assert!(unknown.contains("gripper"), "{unknown}");
     assert_eq!(robot.model().joint_indices()["elbow"], 2);
     let bodies: Vec<&str> = robot
         .model()

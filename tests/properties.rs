@@ -1,15 +1,14 @@
 //! Properties that hold for any robot, checked at random states of several robots: inverse dynamics is
-//! affine in the accelerations, the mass matrix is symmetric positive definite, U-matrices conserve power
-//! and compose along chains, and forward dynamics inverts inverse dynamics with rotor inertia and
-//! friction.
+//! affine in the accelerations, the mass matrix is symmetric positive definite, U-matrices move velocities
+//! and forces as the rigid-motion laws do, and forward dynamics inverts inverse dynamics with rotor
+//! inertia and friction.
 
 use std::path::PathBuf;
 
-use nalgebra::{DMatrix, Matrix6};
+use nalgebra::DMatrix;
 use vdc::dynamics::{
     Actuator, DynamicsWorkspace, Robot, forward_dynamics, inverse_dynamics, mass_matrix,
 };
-use vdc::graph::kinematics::{link_world_poses, update_placements, update_world_poses};
 use vdc::graph::{Decomposition, Model, SpatialVector, Transform};
 
 /// Relative tolerance of every comparison: |a − b| ≤ TOLERANCE · (1 + scale).
@@ -89,15 +88,6 @@ fn max_abs(values: &[f64]) -> f64 {
     values.iter().fold(0.0, |m, x| m.max(x.abs()))
 }
 
-fn assert_matrices_close(what: &str, a: &Matrix6<f64>, b: &Matrix6<f64>) {
-    let scale = a.amax().max(b.amax());
-    for r in 0..6 {
-        for c in 0..6 {
-            assert_close(&format!("{what}[{r}, {c}]"), a[(r, c)], b[(r, c)], scale);
-        }
-    }
-}
-
 #[test]
 fn inverse_dynamics_is_affine_in_the_accelerations() {
     for (name, model) in models() {
@@ -169,13 +159,31 @@ fn mass_matrix_is_symmetric_positive_definite() {
                     "{name} sample {s}: xᵀ M x = {energy:e} < 0"
                 );
             }
-            // ... definite when every joint moves some mass (tiago has massless leaves) ...
-            let massive = (0..n).all(|k| m[(k, k)] > 1e-9 * (1.0 + scale));
-            if massive {
-                assert!(
-                    m.clone().cholesky().is_some(),
-                    "{name} sample {s}: M is not positive definite"
-                );
+            // ... definite on the joints that move some mass. A joint that moves none (tiago's massless
+            // leaves) has a zero row and column — checked, not skipped — and the rest stays definite.
+            let massive: Vec<usize> = (0..n)
+                .filter(|&k| m[(k, k)] > 1e-9 * (1.0 + scale))
+                .collect();
+            for k in (0..n).filter(|k| !massive.contains(k)) {
+                for c in 0..n {
+                    assert_close(
+                        &format!("{name} sample {s} massless joint {k}: M[{k}, {c}]"),
+                        m[(k, c)],
+                        0.0,
+                        scale,
+                    );
+                }
+            }
+            let reduced = DMatrix::from_fn(massive.len(), massive.len(), |r, c| {
+                m[(massive[r], massive[c])]
+            });
+            assert!(
+                reduced.cholesky().is_some(),
+                "{name} sample {s}: M is not positive definite on its {} massive joints",
+                massive.len()
+            );
+            if !name.contains("tiago") {
+                assert_eq!(massive.len(), n, "{name}: every joint moves mass");
             }
             // ... and always with rotor inertia on the diagonal.
             let mr = mass_matrix(&with_rotors, &q).unwrap();
@@ -195,8 +203,32 @@ fn mass_matrix_is_symmetric_positive_definite() {
     }
 }
 
+/// The rigid-motion laws written out with 3-vectors: a frame {B} placed at `(R, r)` in {A} sees the
+/// velocity `^A V = [v; ω]` as `^B V = [Rᵀ(v + ω × r); Rᵀ ω]`, and a force `^B F = [f; m]` acts on {A}
+/// as `^A F = [R f; R m + r × R f]`.
+fn rigid_motion(
+    transform: &Transform,
+    v_a: &SpatialVector,
+    f_b: &SpatialVector,
+) -> (SpatialVector, SpatialVector) {
+    let (rot, r) = (transform.rotation, transform.translation);
+    let (v, omega) = (v_a.fixed_rows::<3>(0), v_a.fixed_rows::<3>(3));
+    let (f, m) = (f_b.fixed_rows::<3>(0), f_b.fixed_rows::<3>(3));
+    let v_b = rot.transpose() * (v + omega.cross(&r));
+    let omega_b = rot.transpose() * omega;
+    let f_a = rot * f;
+    let m_a = rot * m + r.cross(&f_a);
+    (
+        SpatialVector::new(v_b.x, v_b.y, v_b.z, omega_b.x, omega_b.y, omega_b.z),
+        SpatialVector::new(f_a.x, f_a.y, f_a.z, m_a.x, m_a.y, m_a.z),
+    )
+}
+
+/// Every U-matrix of the decomposition — as a matrix and in the applied forms the passes use — moves
+/// velocities and forces as the rigid-motion laws do (from which power conservation follows). Link poses
+/// themselves are checked against Pinocchio in `conformance.rs`.
 #[test]
-fn u_matrices_conserve_power() {
+fn u_matrices_move_velocities_and_forces_as_a_rigid_body_does() {
     for (name, model) in models() {
         let decomposition = Decomposition::new(&model);
         let mut rng = Rng::new(3);
@@ -207,84 +239,29 @@ fn u_matrices_conserve_power() {
                 let v_a = rng.spatial();
                 let f_b = rng.spatial();
                 let what = format!("{name} sample {s} ^{{{}}}U_{{{}}}", nt.from, nt.to);
-                // (Uᵀ V)·F = V·(U F), with the matrix ...
-                let by_velocity = (u.transpose() * v_a).dot(&f_b);
-                let by_force = v_a.dot(&(u * f_b));
-                let scale = by_velocity.abs().max(by_force.abs());
-                assert_close(&what, by_velocity, by_force, scale);
-                // ... and with the applied forms the passes use, which must equal the matrix.
-                let applied_velocity = nt.transform.velocity_to_child(&v_a).dot(&f_b);
-                let applied_force = v_a.dot(&nt.transform.force_to_parent(&f_b));
-                assert_close(
-                    &format!("{what} applied"),
-                    applied_velocity,
-                    by_force,
-                    scale,
-                );
-                assert_close(&format!("{what} applied"), applied_force, by_force, scale);
-            }
-        }
-    }
-}
-
-#[test]
-fn u_matrices_compose_along_chains() {
-    for (name, model) in models() {
-        let decomposition = Decomposition::new(&model);
-        let nb = model.bodies().len();
-        let mut placements = vec![Transform::identity(); nb];
-        let mut world = vec![Transform::identity(); nb];
-        let mut links = vec![Transform::identity(); model.frames().len()];
-        let mut rng = Rng::new(4);
-        for s in 0..SAMPLES {
-            let q = rng.vector(model.dof(), 3.0);
-            update_placements(&model, &q, &mut placements);
-            update_world_poses(&model, &placements, &Transform::identity(), &mut world);
-            link_world_poses(&model, &world, &mut links);
-            for (j, joint) in model.joints().iter().enumerate() {
-                let what = format!("{name} sample {s} joint {}", joint.name);
-                let b = joint.child_body;
-                let p = joint.parent_body;
-                // ^{B_p}U_{B_j} = ^{B_p}U_{T_j} ^{T_j}U_{B_j}
-                assert_matrices_close(
-                    &format!("{what}: ^Bp U_T ^T U_B"),
-                    &placements[b].u_matrix(),
-                    &(joint.placement.u_matrix() * joint.motion(q[j]).u_matrix()),
-                );
-                // ^I U_{B_j} = ^I U_{B_p} ^{B_p}U_{B_j}
-                assert_matrices_close(
-                    &format!("{what}: ^I U_Bp ^Bp U_B"),
-                    &world[b].u_matrix(),
-                    &(world[p].u_matrix() * placements[b].u_matrix()),
-                );
-            }
-            // ^I U_link = ^I U_body ^body U_link for every link, fixed-joint children included.
-            for (f, frame) in model.frames().iter().enumerate() {
-                assert_matrices_close(
-                    &format!("{name} sample {s} link {}", frame.name),
-                    &links[f].u_matrix(),
-                    &(world[frame.body].u_matrix() * frame.placement.u_matrix()),
-                );
-            }
-            // Along every arm, the product of the per-joint U-matrices from the arm's root body to its
-            // tip body is ^{root}U_{tip} from the world poses.
-            for arm in decomposition.arms() {
-                let mut product = Matrix6::identity();
-                for &j in &arm.joints {
-                    product *= placements[model.joints()[j].child_body].u_matrix();
+                let (v_b, f_a) = rigid_motion(&nt.transform, &v_a, &f_b);
+                let by_matrix = [u.transpose() * v_a, u * f_b];
+                let applied = [
+                    nt.transform.velocity_to_child(&v_a),
+                    nt.transform.force_to_parent(&f_b),
+                ];
+                for (k, expected) in [v_b, f_a].iter().enumerate() {
+                    let scale = expected.amax();
+                    for i in 0..6 {
+                        assert_close(
+                            &format!("{what} matrix {k}[{i}]"),
+                            by_matrix[k][i],
+                            expected[i],
+                            scale,
+                        );
+                        assert_close(
+                            &format!("{what} applied {k}[{i}]"),
+                            applied[k][i],
+                            expected[i],
+                            scale,
+                        );
+                    }
                 }
-                let direct = world[arm.root_body]
-                    .inverse()
-                    .compose(&world[arm.tip_body])
-                    .u_matrix();
-                assert_matrices_close(
-                    &format!(
-                        "{name} sample {s} arm ending at {}",
-                        model.bodies()[arm.tip_body].name
-                    ),
-                    &product,
-                    &direct,
-                );
             }
         }
     }

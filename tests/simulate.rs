@@ -29,6 +29,73 @@ fn summary(dir: &Path) -> Value {
     serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap()
 }
 
+/// `trajectory.csv` as numbers, with its header split into column names.
+struct Table {
+    header: Vec<String>,
+    rows: Vec<Vec<f64>>,
+}
+
+fn parse_csv(csv: &str) -> Table {
+    let mut lines = csv.lines();
+    let header = lines
+        .next()
+        .unwrap()
+        .split(',')
+        .map(str::to_string)
+        .collect();
+    let rows = lines
+        .map(|line| line.split(',').map(|x| x.parse::<f64>().unwrap()).collect())
+        .collect();
+    Table { header, rows }
+}
+
+/// The CSV and the summary come from two code paths (the recorder formats every step; the simulator
+/// keeps running statistics): per joint, `error = q_d - q` in every row (numbers are written shortest
+/// round-trip, so exactly), rows one control period apart, and the summary's maxima, tail maximum (second
+/// half of the run) and RMS error are those of the CSV's columns.
+fn check_csv_against_summary(csv: &str, summary: &Value, period: f64) {
+    let table = parse_csv(csv);
+    let duration = summary["duration"].as_f64().unwrap();
+    assert_eq!(table.rows.len() as u64, summary["steps"].as_u64().unwrap());
+    for (k, row) in table.rows.iter().enumerate() {
+        assert_eq!(row.len(), table.header.len(), "row {k}");
+        assert!(
+            (row[0] - k as f64 * period).abs() < 1e-9,
+            "row {k}: t = {}",
+            row[0]
+        );
+    }
+    for (name, stats) in summary["joints"].as_object().unwrap() {
+        let column = |field: &str| {
+            table
+                .header
+                .iter()
+                .position(|h| h.starts_with(&format!("{name}.{field} ")))
+                .unwrap_or_else(|| panic!("no column {name}.{field}"))
+        };
+        let (q, q_d, error, tau) = (column("q"), column("q_d"), column("error"), column("tau"));
+        let (mut max_error, mut max_tail, mut max_tau, mut squares) = (0.0f64, 0.0f64, 0.0f64, 0.0);
+        for row in &table.rows {
+            assert_eq!(row[error], row[q_d] - row[q], "{name} at t = {}", row[0]);
+            max_error = max_error.max(row[error].abs());
+            if row[0] >= 0.5 * duration {
+                max_tail = max_tail.max(row[error].abs());
+            }
+            max_tau = max_tau.max(row[tau].abs());
+            squares += row[error] * row[error];
+        }
+        let field = |key: &str| stats[key].as_f64().unwrap();
+        assert_eq!(field("max_abs_error"), max_error, "{name}");
+        assert_eq!(field("max_abs_error_tail"), max_tail, "{name}");
+        assert_eq!(field("max_abs_torque"), max_tau, "{name}");
+        let rms = (squares / table.rows.len() as f64).sqrt();
+        assert!(
+            (field("rms_error") - rms).abs() <= 1e-12 * rms,
+            "{name}: {rms}"
+        );
+    }
+}
+
 #[test]
 fn paper_scenario_meets_its_targets_and_writes_every_output() {
     let out = scratch("paper");
@@ -57,12 +124,35 @@ fn paper_scenario_meets_its_targets_and_writes_every_output() {
     let stability = &s["stability"];
     let increase = stability["max_step_increase"].as_f64().unwrap();
     assert!(increase <= 1e-3, "max_step_increase {increase}");
-    assert!(stability["nu_final"].as_f64().unwrap() < stability["nu_initial"].as_f64().unwrap());
-    assert!(stability["max_cut_mismatch"].as_f64().unwrap() < 1e-9);
+    let nu = |key: &str| stability[key].as_f64().unwrap();
+    assert!(nu("nu_final") < nu("nu_initial"));
+    assert!(nu("nu_max") >= nu("nu_initial") && nu("nu_max") >= nu("nu_final"));
+    // The relative increase is the absolute one over ν(0) (documented in the certificate's report).
+    assert!(
+        (nu("max_step_increase") * nu("nu_initial") - nu("max_step_increase_absolute")).abs()
+            <= 1e-12 * nu("nu_initial")
+    );
+    assert_eq!(stability["steps"], 20001);
+    assert!(nu("max_abs_power_flow") > 0.0);
+    assert_eq!(s["robot"], "dual_arm_3link");
+    assert_eq!(s["adaptive"], true);
+    assert_eq!(s["control_rate"], 1000.0);
+    assert_eq!(s["scenario"], "dual_arm_3link paper experiment");
+    assert!(s["wall_time_s"].as_f64().unwrap() > 0.0);
     let csv = std::fs::read_to_string(out.join("trajectory.csv")).unwrap();
     let header = csv.lines().next().unwrap();
     assert!(header.starts_with("t [s],left_joint1.q [rad],left_joint1.q_d [rad],left_joint1.error [rad],left_joint1.qd [rad/s],left_joint1.tau [N·m]"));
     assert_eq!(csv.lines().count(), 20002);
+    check_csv_against_summary(&csv, &s, 0.001);
+    // The desired column is the scenario's formula, evaluated here.
+    let pi = std::f64::consts::PI;
+    let table = parse_csv(&csv);
+    let column = |name: &str| table.header.iter().position(|h| h == name).unwrap();
+    let (t, q_d) = (column("t [s]"), column("right_joint2.q_d [rad]"));
+    for row in &table.rows {
+        let expected = pi / 8.0 - pi / 8.0 * (pi * row[t] / 5.0 - pi / 2.0).sin();
+        assert!((row[q_d] - expected).abs() < 1e-12, "t = {}", row[t]);
+    }
     for stem in [
         "tracking_left",
         "tracking_right",
@@ -109,6 +199,56 @@ fn four_spatial_arms_track_with_the_same_binary() {
         assert!(tail < 1e-2, "{name}: tail error {tail}");
     }
     let _ = std::fs::remove_dir_all(&out);
+}
+
+/// `--non-adaptive` freezes the estimates whatever the scenario says, and `--no-certificate` drops the
+/// certificate without touching the run: the same trajectory file, bit for bit, as the certified run.
+#[test]
+fn the_non_adaptive_and_no_certificate_flags_do_what_they_say() {
+    let dir = scratch("flags");
+    let short = broken(&dir, "short", |s| {
+        s.replace("duration = 20.0", "duration = 2.0")
+    });
+    let run = |name: &str, flags: &[&str]| -> (Value, String) {
+        let out = dir.join(name);
+        let mut args = vec![
+            "simulate",
+            short.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--no-plots",
+        ];
+        args.extend_from_slice(flags);
+        let result = vdc(&args);
+        assert!(
+            result.status.success(),
+            "{name}: {}",
+            String::from_utf8_lossy(&result.stderr)
+        );
+        let csv = std::fs::read_to_string(out.join("trajectory.csv")).unwrap();
+        (summary(&out), csv)
+    };
+    let (adaptive, adaptive_csv) = run("adaptive", &[]);
+    let (frozen, frozen_csv) = run("frozen", &["--non-adaptive"]);
+    let (uncertified, uncertified_csv) = run("uncertified", &["--no-certificate"]);
+    assert_eq!(adaptive["adaptive"], true);
+    assert_eq!(frozen["adaptive"], false);
+    assert_eq!(uncertified["stability"], Value::Null);
+    assert!(adaptive["stability"].is_object());
+    assert_eq!(uncertified_csv, adaptive_csv);
+    check_csv_against_summary(&frozen_csv, &frozen, 0.001);
+    // Frozen estimates leave the parameter term Σ (θ - θ̂)²/(2ρ) out of ν: the runs start on the same
+    // trajectory with the same velocity errors, so ν(0) differs by exactly that term, which is positive
+    // for estimates that start at half the true values.
+    let nu = |s: &Value| s["stability"]["nu_initial"].as_f64().unwrap();
+    assert!(
+        nu(&adaptive) > nu(&frozen),
+        "{} vs {}",
+        nu(&adaptive),
+        nu(&frozen)
+    );
+    assert_ne!(frozen_csv, adaptive_csv);
+    let _ = std::fs::remove_dir_all(&dir);
 }
 
 /// A scenario that is the paper's with `edit` applied, written next to a copy of the robot.

@@ -494,19 +494,57 @@ mod tests {
         }
     }
 
+    /// Each timed operation computes what its name says: the inverse dynamics of the state, a forward
+    /// dynamics that the inverse dynamics of the armature robot undoes, and control steps that give the
+    /// torques of a controller of their own kind stepped at the same times. (Timing itself is only
+    /// reported, never asserted.)
     #[test]
-    fn every_operation_runs_and_is_timed() {
+    fn every_operation_computes_what_it_names() {
         let model = Model::from_urdf_str(ARM, "<string>").unwrap();
         let mut workload = Workload::new(model, 1).unwrap();
         assert_eq!((workload.name(), workload.dof()), ("arm", 2));
-        for op in Operation::ALL {
-            let t = measure(&mut workload, op, 0.001).unwrap();
-            assert!(
-                t.p10_ns <= t.median_ns && t.median_ns <= t.p90_ns,
-                "{op:?}: {t:?}"
-            );
-            assert!(t.batches >= 31);
+        let n = workload.dof();
+        let mut expected = vec![0.0; n];
+        for k in 0..3 {
+            let s = workload.states[k].clone();
+            workload.run(Operation::InverseDynamics, k).unwrap();
+            let mut ws = DynamicsWorkspace::new(&workload.robot);
+            inverse_dynamics(&workload.robot, &mut ws, &s.q, &s.qd, &s.qdd, &mut expected).unwrap();
+            assert_eq!(workload.out, expected, "state {k}");
+
+            workload.run(Operation::ForwardDynamics, k).unwrap();
+            let qdd = workload.out.clone();
+            let robot = &workload.fd_robot;
+            let mut ws = DynamicsWorkspace::new(robot);
+            inverse_dynamics(robot, &mut ws, &s.q, &s.qd, &qdd, &mut expected).unwrap();
+            for j in 0..n {
+                // Measured: 1e-16 relative (a solve and its product).
+                assert!((expected[j] - s.tau[j]).abs() <= 1e-12 * (1.0 + s.tau[j].abs()));
+            }
         }
+        let mut twin = VdcController::new(
+            workload.fd_robot.clone(),
+            ControllerSettings::uniform(n, JointGains::default()),
+            trajectories(&workload.states, n),
+        )
+        .unwrap();
+        let mut time = 0.0;
+        for k in 0..3 {
+            let s = workload.states[k].clone();
+            workload.run(Operation::ControlStepAdaptive, k).unwrap();
+            time += CONTROL_PERIOD;
+            twin.step(time, &s.q, &s.qd, &mut expected).unwrap();
+            assert_eq!(workload.out, expected, "adaptive step {k}");
+        }
+        assert!(workload.adaptive.settings().adaptive && !workload.fixed.settings().adaptive);
+        assert_ne!(
+            workload.adaptive.parameters().estimate,
+            workload.fixed.parameters().estimate,
+            "the adaptive step adapts, the fixed one does not"
+        );
+        let before = workload.plant.time();
+        workload.run(Operation::SimPeriod, 0).unwrap();
+        assert!((workload.plant.time() - before - CONTROL_PERIOD).abs() < 1e-15);
     }
 
     #[test]

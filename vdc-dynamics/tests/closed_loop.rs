@@ -1,5 +1,6 @@
-//! Closed-loop checks on the paper's dual-arm robot: adaptive VDC tracks the paper's trajectories, and the
-//! stability certificate's per-step increase shrinks with the control period.
+//! Closed-loop checks on the paper's dual-arm robot: adaptive VDC tracks the paper's trajectories, the
+//! stability certificate's per-step increase shrinks with the square of the control period, non-adaptive
+//! VDC stays bounded, and bad measurements are errors that name the joint.
 
 use std::f64::consts::PI;
 
@@ -129,9 +130,13 @@ fn certificate_step_increase_shrinks_with_the_control_period() {
     let fast = run(4000.0, 4.0, true).stability.unwrap();
     eprintln!("1 kHz: {slow:?}\n4 kHz: {fast:?}");
     assert!(slow.max_step_increase_absolute > 0.0);
+    // The increase per step is O(Δt²): four times the rate, sixteen times smaller, as the README says.
+    // Measured: 16.1.
     let ratio = slow.max_step_increase_absolute / fast.max_step_increase_absolute;
-    eprintln!("MEASURE ratio {ratio}");
-    assert!(ratio > 0.0, "1 kHz {slow:?} vs 4 kHz {fast:?}");
+    assert!(
+        (12.0..=20.0).contains(&ratio),
+        "ratio {ratio}: 1 kHz {slow:?} vs 4 kHz {fast:?}"
+    );
 }
 
 #[test]
@@ -144,12 +149,9 @@ fn non_adaptive_vdc_stays_bounded_but_tracks_worse() {
             .map(|j| j.max_abs_error_tail)
             .fold(0.0, f64::max)
     };
-    eprintln!(
-        "MEASURE adaptive {} fixed {}",
-        worst(&adaptive),
-        worst(&fixed)
-    );
-    assert!(worst(&fixed) < 0.1);
+    eprintln!("adaptive {} fixed {}", worst(&adaptive), worst(&fixed));
+    // Measured: 6.3e-4 rad non-adaptive, 5.9e-4 rad adaptive.
+    assert!(worst(&fixed) < 2e-3);
     assert!(worst(&adaptive) < worst(&fixed));
 }
 

@@ -595,10 +595,11 @@ mod tests {
         let (w0, v0) = state(0.0);
         let (wp, vp) = state(h);
         let (wm, vm) = state(-h);
+        // With q̇_r = q̇ and q̈_r = q̈ the required motion is the actual one.
         let mut pl = vec![Transform::identity(); nb];
         update_placements(&m, &q, &mut pl);
-        let mut vr = vec![SpatialVector::zeros(); nb];
-        let mut ar = vec![SpatialVector::zeros(); nb];
+        let mut actual_v = vec![SpatialVector::zeros(); nb];
+        let mut actual_a = vec![SpatialVector::zeros(); nb];
         propagate_required_motion(
             &m,
             &pl,
@@ -606,8 +607,8 @@ mod tests {
             &qd,
             &qdd,
             &SpatialVector::zeros(),
-            &mut vr,
-            &mut ar,
+            &mut actual_v,
+            &mut actual_a,
         );
         for b in 1..nb {
             let r = w0[b].rotation;
@@ -619,9 +620,57 @@ mod tests {
                 nalgebra::Vector3::new(omega_skew[(2, 1)], omega_skew[(0, 2)], omega_skew[(1, 0)]);
             assert_relative_eq!(crate::spatial::linear(&v0[b]), lin, epsilon = 1e-7);
             assert_relative_eq!(crate::spatial::angular(&v0[b]), ang, epsilon = 1e-7);
-            assert_relative_eq!(vr[b], v0[b], epsilon = 1e-14);
+            assert_relative_eq!(actual_v[b], v0[b], epsilon = 1e-14);
             let dv = (vp[b] - vm[b]) / (2.0 * h);
-            assert_relative_eq!(ar[b], dv, epsilon = 1e-7);
+            assert_relative_eq!(actual_a[b], dv, epsilon = 1e-7);
+        }
+
+        // Required motion with q̇_r ≠ q̇: V_r is the velocity the bodies would have at the rates q̇_r
+        // (a difference of poses along q̇_r), and d/dt V_r the rate of change of V_r(q(t), q̇_r(t)) as
+        // the robot moves at q̇ while q̇_r changes at q̈_r.
+        let qd_r = [-0.2, 0.6, 0.5];
+        let qdd_r = [1.3, -0.7, 0.4];
+        let required = |t: f64| -> (Vec<SpatialVector>, Vec<SpatialVector>) {
+            let qt: Vec<f64> = (0..n).map(|i| q[i] + qd[i] * t).collect();
+            let rt: Vec<f64> = (0..n).map(|i| qd_r[i] + qdd_r[i] * t).collect();
+            let mut pl = vec![Transform::identity(); nb];
+            update_placements(&m, &qt, &mut pl);
+            let mut vr = vec![SpatialVector::zeros(); nb];
+            let mut ar = vec![SpatialVector::zeros(); nb];
+            propagate_required_motion(
+                &m,
+                &pl,
+                &qd,
+                &rt,
+                &qdd_r,
+                &SpatialVector::zeros(),
+                &mut vr,
+                &mut ar,
+            );
+            (vr, ar)
+        };
+        let poses_along = |sign: f64| -> Vec<Transform> {
+            let qs: Vec<f64> = (0..n).map(|i| q[i] + sign * h * qd_r[i]).collect();
+            let mut pl = vec![Transform::identity(); nb];
+            let mut w = vec![Transform::identity(); nb];
+            update_placements(&m, &qs, &mut pl);
+            update_world_poses(&m, &pl, &Transform::identity(), &mut w);
+            w
+        };
+        let (vr, ar) = required(0.0);
+        let (vr_after, _) = required(h);
+        let (vr_before, _) = required(-h);
+        let (wp, wm) = (poses_along(1.0), poses_along(-1.0));
+        for b in 1..nb {
+            let r = w0[b].rotation;
+            let lin = r.transpose() * (wp[b].translation - wm[b].translation) / (2.0 * h);
+            let skew = r.transpose() * (wp[b].rotation - wm[b].rotation) / (2.0 * h);
+            let ang = nalgebra::Vector3::new(skew[(2, 1)], skew[(0, 2)], skew[(1, 0)]);
+            assert_relative_eq!(crate::spatial::linear(&vr[b]), lin, epsilon = 1e-7);
+            assert_relative_eq!(crate::spatial::angular(&vr[b]), ang, epsilon = 1e-7);
+            let dvr = (vr_after[b] - vr_before[b]) / (2.0 * h);
+            assert_relative_eq!(ar[b], dvr, epsilon = 1e-7);
+            assert!((vr[b] - v0[b]).amax() > 0.1, "V_r must differ from V");
         }
     }
 
