@@ -217,6 +217,7 @@ fn settings(
         },
         coulomb_smoothing: SMOOTHING,
         viscous: true,
+        adaptation_gains: None,
     }
 }
 
