@@ -113,6 +113,7 @@ struct ActuatorSection {
     coulomb: Option<f64>,
     viscous: Option<f64>,
     coulomb_smoothing: Option<f64>,
+    urdf_friction: Option<bool>,
 }
 
 #[derive(Debug, Clone, Default, Deserialize)]
@@ -533,18 +534,25 @@ fn build(raw: ScenarioFile, path: &Path, base: &Path) -> Result<Scenario, Scenar
         let name = &joint.name;
         let section = raw.joints.get(name).unwrap_or(&empty);
         let key = |k: &str| format!("joints.{name}.{k}");
+        // Friction: the joint's key, else the [actuators] key, else the URDF's <dynamics>, else none.
+        let urdf = joint
+            .dynamics
+            .filter(|_| act.urdf_friction.unwrap_or(true))
+            .unwrap_or_default();
         actuators.push(Actuator {
             rotor_inertia: match section.rotor_inertia {
                 Some(v) => check.non_negative(&key("rotor_inertia"), v)?,
                 None => default_actuator.rotor_inertia,
             },
-            coulomb: match section.coulomb {
-                Some(v) => check.non_negative(&key("coulomb"), v)?,
-                None => default_actuator.coulomb,
+            coulomb: match (section.coulomb, act.coulomb) {
+                (Some(v), _) => check.non_negative(&key("coulomb"), v)?,
+                (None, Some(_)) => default_actuator.coulomb,
+                (None, None) => urdf.friction,
             },
-            viscous: match section.viscous {
-                Some(v) => check.non_negative(&key("viscous"), v)?,
-                None => default_actuator.viscous,
+            viscous: match (section.viscous, act.viscous) {
+                (Some(v), _) => check.non_negative(&key("viscous"), v)?,
+                (None, Some(_)) => default_actuator.viscous,
+                (None, None) => urdf.damping,
             },
             coulomb_smoothing: default_actuator.coulomb_smoothing,
         });
@@ -591,7 +599,10 @@ fn build(raw: ScenarioFile, path: &Path, base: &Path) -> Result<Scenario, Scenar
         adaptive: a.enabled.unwrap_or(true),
         bounds,
         coulomb_smoothing,
-        viscous: c.viscous.unwrap_or(false),
+        // The controller models viscous friction whenever its nominal model has some.
+        viscous: c
+            .viscous
+            .unwrap_or(plant.actuators().iter().any(|a| a.viscous > 0.0)),
         ..derived.settings
     };
     let columns = if controller.viscous { 3 } else { 2 };

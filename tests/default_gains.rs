@@ -158,3 +158,71 @@ fn quad_arm_torso() {
 fn legged_manipulator() {
     tracks_with_the_defaults("robots/legged_manipulator/robot.urdf");
 }
+
+/// Robots written for this project that look like real ones the repository does not carry.
+#[test]
+fn wheeled_mobile_manipulator() {
+    tracks_with_the_defaults("tests/data/urdf/own/wheeled_mobile_manipulator.urdf");
+}
+
+#[test]
+fn humanoid_light_hands() {
+    tracks_with_the_defaults("tests/data/urdf/own/humanoid_light_hands.urdf");
+}
+
+#[test]
+fn friction_light_links() {
+    tracks_with_the_defaults("tests/data/urdf/own/friction_light_links.urdf");
+}
+
+/// A URDF's `<dynamics damping friction>` is the joints' default friction in a scenario (plant and the
+/// controller's model), and the controller then models viscous friction; `[actuators]` keys override it
+/// and `urdf_friction = false` ignores it.
+#[test]
+fn urdf_friction_is_the_default_joint_friction() {
+    let robot = root().join("tests/data/urdf/own/friction_light_links.urdf");
+    let dir = std::env::temp_dir().join(format!("vdc-urdf-friction-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let write = |name: &str, extra: &str| {
+        let path = dir.join(name);
+        let text = format!(
+            "robot = {:?}\nduration = 1.0\ncontrol_rate = 1000.0\n{extra}",
+            robot.display().to_string()
+        );
+        std::fs::write(&path, text).unwrap();
+        Scenario::load(&path).unwrap()
+    };
+    let default = write("default.toml", "");
+    let elbow = default.plant.model().joint_index("elbow").unwrap();
+    let sensor = default.plant.model().joint_index("sensor_pan").unwrap();
+    assert_eq!(default.plant.actuators()[elbow].viscous, 1.0);
+    assert_eq!(default.plant.actuators()[elbow].coulomb, 1.0);
+    assert_eq!(default.plant.actuators()[sensor].viscous, 0.1);
+    assert!(default.controller.viscous);
+    let overridden = write(
+        "override.toml",
+        "[actuators]\nviscous = 0.2\n[joints.elbow]\ncoulomb = 0.0\n",
+    );
+    assert_eq!(overridden.plant.actuators()[elbow].viscous, 0.2);
+    assert_eq!(overridden.plant.actuators()[elbow].coulomb, 0.0);
+    assert_eq!(overridden.plant.actuators()[sensor].coulomb, 0.05);
+    let ignored = write("ignored.toml", "[actuators]\nurdf_friction = false\n");
+    assert!(
+        ignored
+            .plant
+            .actuators()
+            .iter()
+            .all(|a| a.viscous == 0.0 && a.coulomb == 0.0)
+    );
+    assert!(!ignored.controller.viscous);
+    // The sensor mount of mass 0 moves nothing: it got an armature, and the scenario says so.
+    assert!(
+        default
+            .armature_floors
+            .iter()
+            .any(|(joint, _)| joint == "sensor_pan"),
+        "{:?}",
+        default.armature_floors
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -409,5 +409,11 @@ fn gains_beyond_the_sampled_loop_limit_are_flagged_and_divergence_is_reported() 
         lines[1].starts_with("error:") && lines[1].contains("diverged"),
         "{stderr}"
     );
+    // The warning names the gain that limits the loop and a safe value; the error names the cause.
+    assert!(
+        lines[0].contains("limited by the k_body of link") && lines[0].contains("safe below"),
+        "{stderr}"
+    );
+    assert!(lines[1].contains("cause: the gains"), "{stderr}");
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -46,16 +46,37 @@ pub struct DynamicsArgs {
         allow_hyphen_values = true
     )]
     pub armature: String,
+    /// Joint friction: `none` (rigid-body dynamics only, as Pinocchio's) or `urdf` (each joint's
+    /// `<dynamics damping friction>`: viscous `b q̇` plus Coulomb `k_c tanh(q̇/0.01)` added to τ, taken
+    /// off in forward dynamics).
+    #[arg(long, value_enum, default_value = "none")]
+    pub friction: FrictionChoice,
 }
+
+/// Which joint friction `vdc dynamics` includes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum FrictionChoice {
+    /// None: rigid-body dynamics (plus `--armature`).
+    None,
+    /// The URDF's `<dynamics damping friction>` of each joint.
+    Urdf,
+}
+
+/// Velocity scale ε (rad/s or m/s) of the Coulomb law `k_c tanh(q̇/ε)` under `--friction urdf`, the
+/// simulations' default.
+pub const URDF_COULOMB_SMOOTHING: f64 = 0.01;
 
 /// Runs `vdc dynamics`.
 pub fn run(args: &DynamicsArgs) -> Result<(), CliError> {
     let model = load_model(&args.robot)?;
     let gravity = parse_gravity(&args.gravity)?;
     let armature = parse_armature(&args.armature)?;
-    let robot = Robot::new(model)
+    let mut robot = Robot::new(model)
         .with_gravity(gravity)?
         .with_actuators(Actuator::with_armature(armature))?;
+    if args.friction == FrictionChoice::Urdf {
+        robot = robot.with_description_friction(URDF_COULOMB_SMOOTHING)?;
+    }
     let mut lines = open_lines(&args.input)?;
     let stdout = std::io::stdout();
     let mut out = BufWriter::with_capacity(1 << 16, stdout.lock());

@@ -47,7 +47,7 @@ pub enum DynamicsError {
     },
     /// The simulation diverged (a state became non-finite).
     #[error(
-        "the simulation diverged at t = {} s: {what} of joint '{joint}' is no longer finite or bounded (the gains are likely too high for the control rate: see the guide on choosing gains)", short_time(*.time)
+        "the simulation diverged at t = {} s: {what} of joint '{joint}' is no longer finite or bounded{}", short_time(*.time), cause_suffix(.cause)
     )]
     Diverged {
         /// Simulation time.
@@ -56,7 +56,19 @@ pub enum DynamicsError {
         what: &'static str,
         /// The joint's name.
         joint: String,
+        /// What the simulator found to be the cause (the gains against the control rate, or the plant's
+        /// integration step); empty when the plant ran alone.
+        cause: String,
     },
+}
+
+/// `; cause: …` for a non-empty cause.
+fn cause_suffix(cause: &str) -> String {
+    if cause.is_empty() {
+        String::new()
+    } else {
+        format!("; cause: {cause}")
+    }
 }
 
 /// A time for messages: at most nine decimals, trailing zeros dropped, so that the sum of many control
@@ -89,6 +101,7 @@ mod tests {
             time: 0.1 + 0.2,
             what: "q",
             joint: "j".to_string(),
+            cause: String::new(),
         };
         assert!(diverged.to_string().contains("at t = 0.3 s:"), "{diverged}");
     }

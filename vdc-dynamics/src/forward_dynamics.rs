@@ -346,9 +346,9 @@ pub fn forward_dynamics(
 }
 
 /// [`forward_dynamics`] with the joint friction treated linearly implicitly over a step of length `h`
-/// (s): the accelerations solve `(M + h B) q̈ = τ - f(q̇) - c(q, q̇)`, where `B = diag(∂f/∂q̇)` is the
-/// slope of each joint's friction law at `q̇` (viscous `b` plus the smoothed Coulomb slope
-/// `k_c/ε · sech²(q̇/ε)`). This is one implicit-Euler step of the friction folded into the acceleration,
+/// (s): the accelerations solve `(M + h B) q̈ = τ - f(q̇) - c(q, q̇)`, where `B = diag(f(q̇)/q̇)` is the
+/// secant slope of each joint's friction law at `q̇` (viscous `b` plus `k_c tanh(q̇/ε)/q̇`, which is
+/// `k_c/ε` at rest). This is one implicit-Euler step of the friction folded into the acceleration,
 /// so a friction slope far above what an explicit step resolves (`h B / D ≫ 1` on a light link) damps
 /// instead of diverging; the cost is an armature of `h B` added for the step, which vanishes as `h → 0`.
 /// `B` is diagonal, so it enters the articulated-body algorithm exactly as an armature does. `h = 0` is

@@ -23,8 +23,11 @@
 //!   regressor's size taken from gravity (`a_g = max(|g|, 1 m/s²)`) and the body's radius of gyration
 //!   `L = sqrt(tr I_O / 2m)`: `ρ = β² m / a_g²` for the mass, `β² m L² / a_g²` for the first moments,
 //!   `β² m L⁴ / a_g²` for the second moments. A joint's rotor inertia, Coulomb and viscous parameters get
-//!   `β² D_j / λ⁴`, `β² D_j` and `β² D_j / λ²` (regressor sizes `λ²`, 1 and `λ` for a unit error). The rule
-//!   is scale-free: halving every length or mass leaves each estimate's relative rate unchanged.
+//!   `ρ₀ / (λ v)²`, `ρ₀` and `ρ₀ / v²` (regressor sizes `λ v`, 1 and `v` for a 0.1 rad error,
+//!   `v = 0.1 rad · λ`) with `ρ₀ = β² D_j + β (b_j + k_c,j / v)`: a joint whose friction dominates its
+//!   inertia (1 N·m on a 30 g finger) is damped by it, and its estimates must move in proportion to that
+//!   damping to converge at β. The rule is scale-free: halving every length or mass leaves each
+//!   estimate's relative rate unchanged.
 //!
 //! # Joints that move no inertia
 //!
@@ -270,13 +273,17 @@ pub fn adaptation_gains(
             });
         }
     }
-    let lambda2 = lambda * lambda;
-    for d in effective_inertias {
-        let base = beta2 * d.max(0.0);
-        rho.push(base / (lambda2 * lambda2));
+    // The joint regressor's sizes for tracking errors of 0.1 rad: rate v = 0.1 rad · λ, acceleration λ v.
+    let v = 0.1 * lambda;
+    for (d, actuator) in effective_inertias.iter().zip(robot.actuators()) {
+        // Friction damps the joint's error like a gain does: the slow root of
+        // D s² + c s + ρ Y² = 0 is ρ Y² / c when c = b + k_c / v dominates, so ρ grows by β c.
+        let damping = actuator.viscous + actuator.coulomb / v;
+        let base = beta2 * d.max(0.0) + bandwidth * damping;
+        rho.push(base / (lambda * v * lambda * v));
         rho.push(base);
         if viscous {
-            rho.push(base / lambda2);
+            rho.push(base / (v * v));
         }
     }
     rho

@@ -139,21 +139,25 @@ pub(crate) fn check_joint_values(
     }
 }
 
-/// `∂f/∂q̇` of the actuator's friction law at `q̇`: `b + k_c/ε · sech²(q̇/ε)` (the exact `sign` law
-/// contributes only `b`: its slope is a step, not a stiffness).
+/// The secant slope `f(q̇)/q̇` of the actuator's friction law: `b + k_c tanh(q̇/ε)/q̇`, which is `k_c/ε`
+/// at rest and falls as `k_c/|q̇|` once the Coulomb law saturates. Treated implicitly, a damper of this
+/// coefficient takes one step to `q̇ I / (I + h f(q̇)/q̇)`: never past zero, however stiff the law.
+/// The exact `sign` law contributes only `b` (its secant is unbounded at rest).
 #[inline]
 pub(crate) fn friction_slope(actuator: &Actuator, qd: f64) -> f64 {
     if actuator.coulomb == 0.0 || actuator.coulomb_smoothing <= 0.0 {
         return actuator.viscous;
     }
     let x = qd / actuator.coulomb_smoothing;
-    let slope = if x.abs() >= 20.0 {
-        0.0
+    // tanh(x)/x, with its series 1 - x²/3 near 0.
+    let shape_over_x = if x.abs() < 1e-4 {
+        1.0 - x * x / 3.0
+    } else if x.abs() >= 20.0 {
+        1.0 / x.abs()
     } else {
-        let c = x.cosh();
-        actuator.coulomb / (actuator.coulomb_smoothing * c * c)
+        x.tanh() / x
     };
-    actuator.viscous + slope
+    actuator.viscous + actuator.coulomb / actuator.coulomb_smoothing * shape_over_x
 }
 
 /// Friction torque `k_c σ(q̇) + b q̇`, skipping the Coulomb shape when there is no Coulomb friction, and

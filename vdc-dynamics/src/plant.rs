@@ -2,6 +2,16 @@
 //! integrated by fixed-step fourth-order Runge–Kutta under a zero-order-hold torque. It shares no code
 //! path with the controller beyond the kinematic helpers; it is the stand-in for the real robot.
 //!
+//! Joint friction is integrated linearly implicitly: every stage's accelerations solve
+//! `(M + h B) q̈ = τ - f(q̇) - c` with `B` the secant slope `f(q̇)/q̇` of each joint's friction law and
+//! `h` the RK4 step
+//! ([`crate::forward_dynamics::forward_dynamics_implicit`]). A stiff law — URDF damping of
+//! 1 N·m·s/rad or a Coulomb level of 1 N·m smoothed over 0.01 rad/s on a link of 1e-4 kg·m², a slope
+//! 10⁴–10⁶ times what an explicit step of 0.5 ms resolves — then damps the joint instead of blowing
+//! up the integration, at the price of an armature `h B` for the step (5·10⁻⁴ kg·m² per N·m·s/rad at
+//! the default step), negligible wherever the explicit scheme would have been accurate. A friction law
+//! of one's own ([`Plant::set_friction_model`]) stays explicit.
+//!
 //! Two extension points change what the plant is without the controller knowing: external loads
 //! ([`Plant::add_load`]: a payload, a contact force) that act in every integration stage and in the true
 //! cut forces, and a friction law of one's own ([`Plant::set_friction_model`]) in place of each actuator's
@@ -37,7 +47,7 @@ use vdc_graph::spatial::SpatialVector;
 use crate::actuator::{Actuator, FrictionModel};
 use crate::error::DynamicsError;
 use crate::external::{ExternalLoad, ExternalWrenches, subtract_cut_forces};
-use crate::forward_dynamics::forward_dynamics;
+use crate::forward_dynamics::forward_dynamics_implicit;
 use crate::inverse_dynamics::{DynamicsWorkspace, inverse_dynamics};
 use crate::robot::Robot;
 
@@ -58,6 +68,8 @@ pub struct Plant {
     dqd: [Vec<f64>; 4],
     scratch: Vec<f64>,
     environment: Environment,
+    /// The RK4 step of the last [`Plant::advance`] (0 before the first): the `h` of the implicit friction.
+    step: f64,
     /// The last [`Plant::accelerations`] at the current state: `(valid, tau, qdd)`. The first RK4 stage
     /// of the next [`Plant::advance`] under the same torque reuses it (the certificate asks for exactly
     /// that forward dynamics every control period).
@@ -97,7 +109,8 @@ impl Environment {
         }
     }
 
-    /// Joint accelerations of the true plant at `(q, q̇)` under `tau`.
+    /// Joint accelerations of the true plant at `(q, q̇)` under `tau`, friction implicit over `h`.
+    #[allow(clippy::too_many_arguments)] // the state, the input, the step and the workspaces
     fn accelerations(
         &mut self,
         robot: &Robot,
@@ -105,10 +118,11 @@ impl Environment {
         q: &[f64],
         qd: &[f64],
         tau: &[f64],
+        h: f64,
         qdd: &mut [f64],
     ) -> Result<(), DynamicsError> {
         if self.loads.is_empty() && self.friction.is_none() {
-            return forward_dynamics(robot, ws, q, qd, tau, qdd);
+            return forward_dynamics_implicit(robot, ws, q, qd, tau, h, qdd);
         }
         robot.check_joint_values("q", q)?;
         robot.check_joint_values("qd", qd)?;
@@ -139,7 +153,7 @@ impl Environment {
             }
             None => robot,
         };
-        forward_dynamics(dynamics, ws, q, qd, &self.effective_tau, qdd)
+        forward_dynamics_implicit(dynamics, ws, q, qd, &self.effective_tau, h, qdd)
     }
 }
 
@@ -162,6 +176,7 @@ impl Plant {
             dqd: [zeros(), zeros(), zeros(), zeros()],
             scratch: zeros(),
             last: (false, zeros(), zeros()),
+            step: 0.0,
             environment: Environment::new(&robot),
             robot,
         })
@@ -267,6 +282,10 @@ impl Plant {
     pub fn advance(&mut self, tau: &[f64], dt: f64, substeps: usize) -> Result<(), DynamicsError> {
         let substeps = substeps.max(1);
         let h = dt / substeps as f64;
+        if h != self.step {
+            self.step = h;
+            self.last.0 = false;
+        }
         for _ in 0..substeps {
             let step = self.rk4_step(tau, h);
             self.last.0 = false;
@@ -276,6 +295,7 @@ impl Plant {
                         time: self.time,
                         what,
                         joint,
+                        cause: String::new(),
                     },
                     other => other,
                 });
@@ -293,6 +313,7 @@ impl Plant {
                 time: self.time,
                 what: if j < n { "q" } else { "qd" },
                 joint: self.robot.model().joints()[j % n].name.clone(),
+                cause: String::new(),
             });
         }
         Ok(())
@@ -322,6 +343,7 @@ impl Plant {
                 &self.stage_q,
                 &self.stage_qd,
                 tau,
+                h,
                 &mut self.dqd[k],
             )?;
         }
@@ -334,11 +356,19 @@ impl Plant {
         Ok(())
     }
 
-    /// Joint accelerations now, under `tau`.
+    /// Joint accelerations now, under `tau`: those the integration uses (friction implicit over the
+    /// step of the last [`Plant::advance`]).
     pub fn accelerations(&mut self, tau: &[f64], qdd: &mut [f64]) -> Result<(), DynamicsError> {
         self.last.0 = false;
-        self.environment
-            .accelerations(&self.robot, &mut self.ws, &self.q, &self.qd, tau, qdd)?;
+        self.environment.accelerations(
+            &self.robot,
+            &mut self.ws,
+            &self.q,
+            &self.qd,
+            tau,
+            self.step,
+            qdd,
+        )?;
         if tau.len() == self.last.1.len() && qdd.len() == self.last.2.len() {
             self.last.1.copy_from_slice(tau);
             self.last.2.copy_from_slice(qdd);
@@ -487,6 +517,59 @@ mod tests {
                 .unwrap()
                 .iter()
                 .all(|w| w.norm() == 0.0)
+        );
+    }
+
+    /// Stiff friction on a light link (1 N·m·s/rad and 1 N·m smoothed over 0.01 rad/s on 1e-4 kg·m²,
+    /// slopes 1e4 and 1e6 times the link's inertia) integrates stably at the default step: the joint
+    /// spun up to 5 rad/s coasts down monotonically and settles, where an explicit RK4 step of 0.5 ms
+    /// (stable only for slopes below 2.8/h = 5.6e3 1/s) would blow up. The implicit result is compared
+    /// with the exact solution of `I q̈ = -b q̇` for damping alone.
+    #[test]
+    fn stiff_friction_on_a_light_link_is_stable() {
+        let urdf = r#"<robot name="r"><link name="base"/>
+          <link name="finger"><inertial><mass value="0.03"/><inertia ixx="1e-4" ixy="0" ixz="0" iyy="1e-4" iyz="0" izz="1e-4"/></inertial></link>
+          <joint name="j" type="continuous"><parent link="base"/><child link="finger"/><axis xyz="0 0 1"/>
+            <dynamics damping="1" friction="1"/></joint></robot>"#;
+        let model = vdc_graph::Model::from_urdf_str(urdf, "<string>").unwrap();
+        let robot = Robot::new(model)
+            .with_gravity([0.0; 3])
+            .unwrap()
+            .with_description_friction(0.01)
+            .unwrap();
+        assert_eq!(robot.actuators()[0].viscous, 1.0);
+        assert_eq!(robot.actuators()[0].coulomb, 1.0);
+        let mut plant = Plant::new(robot.clone(), &[0.0], &[5.0]).unwrap();
+        let mut last = 5.0f64;
+        for _ in 0..200 {
+            plant.advance(&[0.0], 1e-3, 2).unwrap();
+            let v = plant.qd()[0];
+            assert!(
+                v.abs() <= last.abs() + 1e-12 && v.is_finite(),
+                "{v} after {last}"
+            );
+            last = v;
+        }
+        assert!(last.abs() < 1e-6, "{last}");
+        // Damping alone: q̇(t) = q̇0 exp(-b t / I') with I' = I + h b, the armature of the implicit step.
+        let viscous_only = Robot::new(robot.model().clone())
+            .with_gravity([0.0; 3])
+            .unwrap()
+            .with_actuators(Actuator {
+                viscous: 1e-4 * 0.5,
+                ..Actuator::ideal()
+            })
+            .unwrap();
+        let mut plant = Plant::new(viscous_only, &[0.0], &[1.0]).unwrap();
+        for _ in 0..1000 {
+            plant.advance(&[0.0], 1e-3, 2).unwrap();
+        }
+        // b/I = 0.5 1/s, not stiff: the implicit term changes the decay by h b / I = 2.5e-4 relative.
+        let exact = (-0.5f64).exp();
+        assert!(
+            (plant.qd()[0] - exact).abs() < 1e-3 * exact,
+            "{} vs {exact}",
+            plant.qd()[0]
         );
     }
 }

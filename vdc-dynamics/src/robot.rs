@@ -72,6 +72,29 @@ impl Robot {
         Ok(self)
     }
 
+    /// Gives every joint that declares `<dynamics damping friction>` in its description that viscous
+    /// damping and Coulomb friction (the latter smoothed over `coulomb_smoothing` rad/s or m/s, as the
+    /// plant's law `k_c tanh(q̇/ε)`); rotor inertias and the other joints stay as they are. This is how
+    /// the simulations take a URDF's friction by default.
+    pub fn with_description_friction(
+        mut self,
+        coulomb_smoothing: f64,
+    ) -> Result<Robot, DynamicsError> {
+        for (actuator, joint) in self.actuators.iter_mut().zip(self.model.joints()) {
+            if let Some(d) = joint.dynamics {
+                let changed = Actuator {
+                    viscous: d.damping,
+                    coulomb: d.friction,
+                    coulomb_smoothing,
+                    ..*actuator
+                };
+                check_actuator(&joint.name, &changed)?;
+                *actuator = changed;
+            }
+        }
+        Ok(self)
+    }
+
     /// The kinematic model.
     pub fn model(&self) -> &Model {
         &self.model

@@ -274,12 +274,50 @@ impl<'a> Simulator<'a> {
             controller: self.controller,
             nu_total,
         });
-        if step < self.periods {
-            self.plant
-                .advance(&self.tau, self.dt, self.settings.plant_substeps)?;
+        if step < self.periods
+            && let Err(e) = self
+                .plant
+                .advance(&self.tau, self.dt, self.settings.plant_substeps)
+        {
+            return Err(self.diagnose(e));
         }
         self.step += 1;
         Ok(true)
+    }
+
+    /// Names the cause of a divergence: the velocity gains when they act faster than the sampled loop
+    /// holds at the last measured configuration, else the plant's integration step (friction is
+    /// integrated implicitly, so it is not a cause of its own).
+    fn diagnose(&self, error: DynamicsError) -> DynamicsError {
+        let DynamicsError::Diverged {
+            time, what, joint, ..
+        } = error
+        else {
+            return error;
+        };
+        let robot = self.controller.robot();
+        let settings = self.controller.settings();
+        let cause = match crate::gains::check_velocity_loop(robot, settings, &self.q) {
+            Ok(check) if check.rate * self.dt > 1.0 => format!(
+                "the gains: the velocity feedback acts at {:.0} 1/s, {:.2} times the control rate (the sampled loop diverges above 2), {}",
+                check.rate,
+                check.rate * self.dt,
+                check.advice(robot, settings, self.settings.control_rate)
+            ),
+            Ok(check) => format!(
+                "the step: the gains are inside the sampled-loop limit ({:.0} 1/s, {:.2} times the control rate) and friction is integrated implicitly, so the plant's RK4 step of {:.3e} s is too long for its dynamics: raise plant_substeps or control_rate",
+                check.rate,
+                check.rate * self.dt,
+                self.dt / self.settings.plant_substeps as f64
+            ),
+            Err(e) => format!("the robot model at the last configuration: {e}"),
+        };
+        DynamicsError::Diverged {
+            time,
+            what,
+            joint,
+            cause,
+        }
     }
 
     /// The summary of the steps taken so far.

@@ -45,7 +45,8 @@
 use nalgebra::{Matrix3, Vector3};
 
 use crate::description::{
-    Inertial, JointDescription, JointKind, JointLimits, LinkDescription, RobotDescription,
+    Inertial, JointDescription, JointDynamics, JointKind, JointLimits, LinkDescription,
+    RobotDescription,
 };
 use crate::error::GraphError;
 use crate::model::Model;
@@ -80,6 +81,8 @@ pub struct JointSpec {
     pub axis: Vector3<f64>,
     /// Limits (URDF `<limit>`), informational: the dynamics does not enforce them.
     pub limits: Option<JointLimits>,
+    /// Damping and friction (URDF `<dynamics>`).
+    pub dynamics: Option<JointDynamics>,
 }
 
 impl Default for JointSpec {
@@ -88,6 +91,7 @@ impl Default for JointSpec {
             origin: Transform::identity(),
             axis: Vector3::z(),
             limits: None,
+            dynamics: None,
         }
     }
 }
@@ -139,6 +143,13 @@ impl JointSpec {
             effort: f64::INFINITY,
             velocity: f64::INFINITY,
         })
+    }
+
+    /// Sets the joint's viscous damping (N·m·s/rad or N·s/m) and Coulomb friction (N·m or N), as URDF
+    /// `<dynamics damping friction>` does.
+    pub fn dynamics(mut self, damping: f64, friction: f64) -> Self {
+        self.dynamics = Some(JointDynamics { damping, friction });
+        self
     }
 
     /// Sets position, effort and velocity limits.
@@ -266,6 +277,7 @@ impl RobotBuilder {
             axis: spec.axis,
             limits: spec.limits,
             mimic: None,
+            dynamics: spec.dynamics,
         });
         self
     }

@@ -109,6 +109,17 @@ pub struct JointLimits {
     pub velocity: f64,
 }
 
+/// A joint's friction as a URDF `<dynamics damping="…" friction="…"/>` gives it. Read with the model and
+/// kept on it; the dynamics use it only where asked (the simulations' default joint friction,
+/// `vdc dynamics --friction urdf`), since Pinocchio-style rigid-body dynamics has none.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct JointDynamics {
+    /// Viscous damping `b` (N·m·s/rad, or N·s/m for a prismatic joint), non-negative.
+    pub damping: f64,
+    /// Coulomb friction level `k_c` (N·m, or N), non-negative.
+    pub friction: f64,
+}
+
 /// One link.
 #[derive(Debug, Clone, PartialEq)]
 pub struct LinkDescription {
@@ -137,6 +148,8 @@ pub struct JointDescription {
     pub limits: Option<JointLimits>,
     /// The joint this one mimics, if any (treated as an independent coordinate).
     pub mimic: Option<String>,
+    /// Damping and friction (URDF `<dynamics>`), if given.
+    pub dynamics: Option<JointDynamics>,
 }
 
 /// A robot as a set of links and joints, before it is compiled into a [`crate::Model`].
@@ -394,6 +407,16 @@ fn validate_joint(file: &str, joint: &mut JointDescription) -> Result<(), GraphE
             file: file.to_string(),
             joint: joint.name.clone(),
         })?;
+    }
+    if let Some(d) = &joint.dynamics
+        && !(d.damping >= 0.0 && d.friction >= 0.0)
+    {
+        return Err(GraphError::BadDynamics {
+            file: file.to_string(),
+            joint: joint.name.clone(),
+            damping: d.damping,
+            friction: d.friction,
+        });
     }
     if let Some(limits) = &joint.limits
         && limits.lower > limits.upper

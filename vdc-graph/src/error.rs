@@ -222,6 +222,20 @@ pub enum GraphError {
         /// Its value, as far as it can be printed.
         detail: String,
     },
+    /// Negative damping or friction in a joint's `<dynamics>`.
+    #[error(
+        "{file}: joint '{joint}' <dynamics>: damping {damping} and friction {friction} must not be negative"
+    )]
+    BadDynamics {
+        /// Source of the text.
+        file: String,
+        /// The joint.
+        joint: String,
+        /// Damping given.
+        damping: f64,
+        /// Friction given.
+        friction: f64,
+    },
     /// A joint limit with lower above upper.
     #[error("{file}: joint '{joint}' <limit>: lower {lower} is above upper {upper}")]
     BadLimits {

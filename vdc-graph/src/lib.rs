@@ -42,7 +42,8 @@ pub mod urdf;
 pub use builder::{BUILDER_SOURCE, JointSpec, RobotBuilder};
 pub use decomposition::{Arm, Cut, CutSide, Decomposition, NamedTransform, Subsystem};
 pub use description::{
-    Inertial, JointDescription, JointKind, JointLimits, LinkDescription, RobotDescription,
+    Inertial, JointDescription, JointDynamics, JointKind, JointLimits, LinkDescription,
+    RobotDescription,
 };
 pub use error::{GraphError, Warning};
 pub use frame_kinematics::{

@@ -11,7 +11,7 @@ use std::path::Path;
 
 use nalgebra::Vector3;
 
-use crate::description::{Inertial, JointKind, JointLimits, RobotDescription};
+use crate::description::{Inertial, JointDynamics, JointKind, JointLimits, RobotDescription};
 use crate::error::{GraphError, Warning};
 use crate::kinematics::CompiledJoint;
 use crate::spatial::{SpatialVector, Transform};
@@ -53,6 +53,8 @@ pub struct Joint {
     pub limits: Option<JointLimits>,
     /// The joint this one mimics in the description (it stays an independent coordinate).
     pub mimic: Option<String>,
+    /// Damping and friction from the description (URDF `<dynamics>`), if given.
+    pub dynamics: Option<JointDynamics>,
 }
 
 impl Joint {
@@ -349,6 +351,7 @@ fn compile(description: RobotDescription, warnings: Vec<Warning>) -> Result<Mode
                 motion_subspace,
                 limits: joint.limits,
                 mimic: joint.mimic.clone(),
+                dynamics: joint.dynamics,
             });
             bodies[parent_body].children.push(body);
             bodies.push(Body {

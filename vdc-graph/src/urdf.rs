@@ -12,7 +12,8 @@ use std::path::Path;
 use nalgebra::{Matrix3, Vector3};
 
 use crate::description::{
-    Inertial, JointDescription, JointKind, JointLimits, LinkDescription, RobotDescription,
+    Inertial, JointDescription, JointDynamics, JointKind, JointLimits, LinkDescription,
+    RobotDescription,
 };
 use crate::error::GraphError;
 use crate::spatial::Transform;
@@ -430,6 +431,10 @@ fn convert(robot: urdf_rs::Robot, source: &str) -> RobotDescription {
                 axis: Vector3::from(joint.axis.xyz.0),
                 limits,
                 mimic: joint.mimic.map(|m| m.joint),
+                dynamics: joint.dynamics.map(|d| JointDynamics {
+                    damping: d.damping,
+                    friction: d.friction,
+                }),
             }
         })
         .collect();
@@ -563,5 +568,23 @@ mod required_parts {
         let partial = r#"<robot name="v"><link name="a"><inertial><mass value="1"/><inertia ixx="1" iyy="1" izz="1"/></inertial></link></robot>"#;
         let e = parse_urdf(partial, "f.urdf").unwrap_err().to_string();
         assert!(e.contains("<inertia>") && e.contains("ixy"), "{e}");
+    }
+
+    #[test]
+    fn dynamics_are_kept_and_checked() {
+        let text = |damping: &str| {
+            format!(
+                r#"<robot name="r"><link name="a"/><link name="b"><inertial><mass value="1"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link>
+                <joint name="j" type="continuous"><parent link="a"/><child link="b"/><dynamics damping="{damping}" friction="0.3"/></joint></robot>"#
+            )
+        };
+        let model = crate::Model::from_urdf_str(&text("0.7"), "<string>").unwrap();
+        let d = model.joints()[0].dynamics.unwrap();
+        assert_eq!((d.damping, d.friction), (0.7, 0.3));
+        let e = crate::Model::from_urdf_str(&text("-1"), "r.urdf").unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "r.urdf: joint 'j' <dynamics>: damping -1 and friction 0.3 must not be negative"
+        );
     }
 }
