@@ -268,7 +268,7 @@ fn a_failed_run_keeps_the_previous_results_and_says_where_its_output_is() {
     assert_eq!(
         error_line,
         format!(
-            "error: the simulation diverged at t = 0.03 s: qd of joint 'left_joint1' is no longer finite or bounded (the gains are likely too high for the control rate: see the guide on choosing gains) (the partial output is in {}; {} is unchanged)",
+            "error: the simulation diverged at t = 0.03 s: qd of joint 'left_joint1' is no longer finite or bounded; cause: the gains: the velocity feedback acts at 2781846 1/s, 27818.46 times the control rate (the sampled loop diverges above 2), limited by the k_joint of joint 'right_joint3' (1.000e6; safe below 3.595e1); scale every velocity gain by 3.6e-5 or raise control_rate to 2781846 Hz (the partial output is in {}; {} is unchanged)",
             partial.display(),
             out.display()
         )

@@ -369,8 +369,13 @@ impl LoopCheck {
             }
             (None, None) => "no gain".to_string(),
         };
+        let factor = if factor >= 0.01 {
+            format!("{factor:.2}")
+        } else {
+            format!("{factor:.1e}")
+        };
         format!(
-            "limited by the {element}; scale every velocity gain by {factor:.2} or raise control_rate to {:.0} Hz",
+            "limited by the {element}; scale every velocity gain by {factor} or raise control_rate to {:.0} Hz",
             self.rate
         )
     }
