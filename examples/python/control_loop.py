@@ -58,14 +58,10 @@ trajectories.update(
         "panda_finger_joint2": 0.02,
     }
 )
-controller = vdc.Controller(
-    nominal,
-    trajectories,
-    gains={"lambda": 10.0, "k_joint": 20.0, "k_body_bandwidth": 20.0, "rho": 1.0},
-    bounds={"initial_fraction": 1.0, "lower_fraction": 0.1, "upper_fraction": 10.0},
-)
-
 rate, substeps = 1000.0, 2
+# No gains given: the library derives them from the model at the start of the trajectories and the control
+# rate (the rule a scenario's defaults follow); gains={"body_bandwidth": 10.0, ...} would adjust it.
+controller = vdc.Controller(nominal, trajectories, control_rate=rate)
 dt = 1.0 / rate
 q0, qd0, _ = controller.desired(0.0)
 plant = vdc.Plant(truth, q0, qd0)

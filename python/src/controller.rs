@@ -7,14 +7,15 @@ use numpy::PyArray1;
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 use pyo3::types::{PyMapping, PyString};
+use vdc::dynamics::gains::{adaptation_gains, derive_gains};
 use vdc::prelude::{
     BoundRule, ConstantTrajectory, ControllerSettings, DesiredState, ExpressionTrajectory,
-    JointGains, JointTrajectory, Parameterization, Robot as LibRobot, VdcController,
-    body_gain_from_bandwidth,
+    GainRule, JointTrajectory, Parameterization, Robot as LibRobot, VdcController,
+    trajectories_by_name,
 };
 
 use crate::convert::{self, check, joint_values};
-use crate::errors::{TrajectoryError, invalid_argument, trajectory_error};
+use crate::errors::{TrajectoryError, graph_error, invalid_argument, trajectory_error};
 use crate::robot::Robot;
 
 /// What a Python trajectory raised or returned that could not be used, kept until the step reports it.
@@ -120,42 +121,66 @@ fn trajectory(
     )))
 }
 
-/// Gain keys accepted for every joint and per joint.
+/// Gain keys accepted for every joint and per joint (`joints`), overriding the rule's values.
 const JOINT_KEYS: [&str; 5] = ["lambda", "k_joint", "k_body", "rho_body", "rho_joint"];
-/// Gain keys accepted at the top level only.
-const TOP_KEYS: [&str; 3] = ["k_body_bandwidth", "rho", "joints"];
+/// Knobs of the library's gain rule (`GainRule`), top level only.
+const RULE_KEYS: [&str; 5] = [
+    "joint_bandwidth",
+    "body_bandwidth",
+    "k_body_bandwidth",
+    "adaptation_bandwidth",
+    "loop_fraction",
+];
 
-/// Applies one joint-level gain key.
-fn set_gain(gains: &mut JointGains, key: &str, value: &Bound<'_, PyAny>, at: &str) -> PyResult<()> {
-    let number = |value: &Bound<'_, PyAny>| -> PyResult<f64> {
-        value.extract::<f64>().map_err(|_| {
-            PyTypeError::new_err(format!(
-                "{at}{key}: expected a number, got {}",
-                convert::type_name(value)
-            ))
-        })
-    };
-    match key {
-        "lambda" => gains.lambda = number(value)?,
-        "k_joint" => gains.k_joint = number(value)?,
-        "rho_body" => gains.rho_body = number(value)?,
-        "rho_joint" => gains.rho_joint = number(value)?,
-        "k_body" => {
-            gains.k_body = match value.extract::<f64>() {
-                Ok(k) => [k; 6],
-                Err(_) => convert::fixed::<6>(value, &format!("{at}k_body"))?,
-            }
-        }
-        other => {
-            return Err(invalid_argument(format!("{at}{other}: unknown gain")));
-        }
-    }
-    Ok(())
+/// A number from a gains mapping; `at` names the key in messages.
+fn number(value: &Bound<'_, PyAny>, at: &str) -> PyResult<f64> {
+    value.extract::<f64>().map_err(|_| {
+        PyTypeError::new_err(format!(
+            "{at}: expected a number, got {}",
+            convert::type_name(value)
+        ))
+    })
 }
 
-/// The controller settings from the keyword arguments.
+/// Gain overrides of one joint or of every joint, as given.
+#[derive(Default)]
+struct Overrides {
+    lambda: Option<f64>,
+    k_joint: Option<f64>,
+    k_body: Option<[f64; 6]>,
+    rho_body: Option<f64>,
+    rho_joint: Option<f64>,
+}
+
+impl Overrides {
+    /// Takes one joint-level key; false when the key is not one.
+    fn take(&mut self, key: &str, value: &Bound<'_, PyAny>, at: &str) -> PyResult<bool> {
+        let at = format!("{at}{key}");
+        match key {
+            "lambda" => self.lambda = Some(number(value, &at)?),
+            "k_joint" => self.k_joint = Some(number(value, &at)?),
+            "rho_body" => self.rho_body = Some(number(value, &at)?),
+            "rho_joint" => self.rho_joint = Some(number(value, &at)?),
+            "k_body" => {
+                self.k_body = Some(match value.extract::<f64>() {
+                    Ok(k) => [k; 6],
+                    Err(_) => convert::fixed::<6>(value, &at)?,
+                })
+            }
+            _ => return Ok(false),
+        }
+        Ok(true)
+    }
+}
+
+/// The controller settings: the library's gain rule (`vdc::dynamics::gains`, the scenario's defaults too)
+/// at `q0` and `control_rate`, with its knobs and the overrides of `gains`, merged as a scenario's
+/// `[controller]`, `[adaptation]` and `[joints.NAME]` keys are.
+#[allow(clippy::too_many_arguments)]
 fn settings(
     robot: &LibRobot,
+    q0: &[f64],
+    control_rate: f64,
     gains: Option<&Bound<'_, PyMapping>>,
     adaptive: bool,
     parameterization: &str,
@@ -163,91 +188,77 @@ fn settings(
     coulomb_smoothing: f64,
     viscous: bool,
 ) -> PyResult<ControllerSettings> {
-    let mut uniform = JointGains::default();
-    let mut bandwidth = None;
-    let mut per_joint = None;
+    let model = robot.model();
+    let mut rule = GainRule::default();
+    let mut all = Overrides::default();
+    let mut per_joint: Vec<Overrides> = (0..model.dof()).map(|_| Overrides::default()).collect();
+    let given = |key: &str| gains.is_some_and(|g| g.contains(key).unwrap_or(false));
+    if given("k_body") && (given("body_bandwidth") || given("k_body_bandwidth")) {
+        return Err(invalid_argument(
+            "gains: give either k_body or body_bandwidth, not both",
+        ));
+    }
+    if given("k_joint") && given("joint_bandwidth") {
+        return Err(invalid_argument(
+            "gains: give either k_joint or joint_bandwidth, not both",
+        ));
+    }
     if let Some(gains) = gains {
-        // `rho` first, so that `rho_body` / `rho_joint` override it whatever the mapping's order.
         if let Ok(rho) = gains.get_item("rho") {
-            let rho: f64 = rho
-                .extract()
-                .map_err(|_| PyTypeError::new_err("gains['rho']: expected a number".to_string()))?;
-            uniform.rho_body = rho;
-            uniform.rho_joint = rho;
+            // `rho` first, so that `rho_body` / `rho_joint` override it whatever the mapping's order.
+            let rho = number(&rho, "gains: rho")?;
+            all.rho_body = Some(rho);
+            all.rho_joint = Some(rho);
         }
         for item in gains.items()?.iter() {
             let (key, value): (String, Bound<'_, PyAny>) = item.extract()?;
+            let at = format!("gains: {key}");
             match key.as_str() {
                 "rho" => {}
-                "k_body_bandwidth" => {
-                    bandwidth = Some(value.extract::<f64>().map_err(|_| {
-                        PyTypeError::new_err("gains['k_body_bandwidth']: expected a number")
-                    })?)
-                }
-                "joints" => per_joint = Some(value),
-                k if JOINT_KEYS.contains(&k) => set_gain(&mut uniform, k, &value, "gains: ")?,
-                other => {
-                    return Err(invalid_argument(format!(
-                        "gains: unknown key '{other}' (expected one of {}, {})",
-                        JOINT_KEYS.join(", "),
-                        TOP_KEYS.join(", ")
-                    )));
-                }
-            }
-        }
-        if bandwidth.is_some() && gains.contains("k_body")? {
-            return Err(invalid_argument(
-                "gains: give either k_body or k_body_bandwidth, not both",
-            ));
-        }
-    }
-    let mut settings = ControllerSettings::uniform(robot.dof(), uniform);
-    if let Some(b) = bandwidth {
-        check(settings.set_body_bandwidth(robot, b))?;
-    }
-    if let Some(per_joint) = per_joint {
-        let mapping = per_joint.cast::<PyMapping>().map_err(|_| {
-            PyTypeError::new_err("gains['joints']: expected a mapping joint name → gains")
-        })?;
-        for item in mapping.items()?.iter() {
-            let (joint, values): (String, Bound<'_, PyAny>) = item.extract()?;
-            let values = values.cast::<PyMapping>().map_err(|_| {
-                PyTypeError::new_err(format!(
-                    "gains['joints']['{joint}']: expected a mapping of gains"
-                ))
-            })?;
-            let at = format!("gains: joints.{joint}.");
-            let j = robot
-                .model()
-                .joint_index(&joint)
-                .map_err(|e| crate::errors::graph_error(&e))?;
-            for item in values.items()?.iter() {
-                let (key, value): (String, Bound<'_, PyAny>) = item.extract()?;
-                if key == "k_body_bandwidth" {
-                    let b: f64 = value.extract().map_err(|_| {
-                        PyTypeError::new_err(format!("{at}k_body_bandwidth: expected a number"))
+                "joint_bandwidth" => rule.joint_bandwidth = number(&value, &at)?,
+                "body_bandwidth" | "k_body_bandwidth" => rule.body_bandwidth = number(&value, &at)?,
+                "adaptation_bandwidth" => rule.adaptation_bandwidth = number(&value, &at)?,
+                "loop_fraction" => rule.loop_fraction = number(&value, &at)?,
+                "joints" => {
+                    let mapping = value.cast::<PyMapping>().map_err(|_| {
+                        PyTypeError::new_err("gains: joints: expected a mapping joint name → gains")
                     })?;
-                    if !(b.is_finite() && b > 0.0) {
+                    for item in mapping.items()?.iter() {
+                        let (joint, values): (String, Bound<'_, PyAny>) = item.extract()?;
+                        let j = model.joint_index(&joint).map_err(|e| graph_error(&e))?;
+                        let values = values.cast::<PyMapping>().map_err(|_| {
+                            PyTypeError::new_err(format!(
+                                "gains: joints.{joint}: expected a mapping of gains"
+                            ))
+                        })?;
+                        for item in values.items()?.iter() {
+                            let (key, value): (String, Bound<'_, PyAny>) = item.extract()?;
+                            let at = format!("gains: joints.{joint}.");
+                            if !per_joint[j].take(&key, &value, &at)? {
+                                return Err(invalid_argument(format!(
+                                    "{at}{key}: unknown key (expected one of {})",
+                                    JOINT_KEYS.join(", ")
+                                )));
+                            }
+                        }
+                    }
+                }
+                other => {
+                    if !all.take(other, &value, "gains: ")? {
                         return Err(invalid_argument(format!(
-                            "{at}k_body_bandwidth: {b} 1/s must be positive and finite"
+                            "gains: unknown key '{other}' (expected one of {}, {}, rho, joints)",
+                            JOINT_KEYS.join(", "),
+                            RULE_KEYS.join(", ")
                         )));
                     }
-                    settings.gains[j].k_body =
-                        body_gain_from_bandwidth(&robot.inertias()[j + 1], b);
-                    continue;
                 }
-                if !JOINT_KEYS.contains(&key.as_str()) {
-                    return Err(invalid_argument(format!(
-                        "{at}{key}: unknown key (expected one of {}, k_body_bandwidth)",
-                        JOINT_KEYS.join(", ")
-                    )));
-                }
-                set_gain(&mut settings.gains[j], &key, &value, &at)?;
             }
         }
     }
-    settings.adaptive = adaptive;
-    settings.parameterization = match parameterization {
+    if let Some(lambda) = all.lambda {
+        rule.lambda = lambda;
+    }
+    let parameterization = match parameterization {
         "zhu13" => Parameterization::Zhu13,
         "physical10" => Parameterization::Physical10,
         other => {
@@ -256,16 +267,16 @@ fn settings(
             )));
         }
     };
+    let mut bound_rule = BoundRule::default();
     if let Some(bounds) = bounds {
-        let mut rule = BoundRule::default();
         for item in bounds.items()?.iter() {
             let (key, value): (String, f64) = item.extract().map_err(|_| {
                 PyTypeError::new_err("bounds: expected a mapping of names to numbers")
             })?;
             match key.as_str() {
-                "initial_fraction" => rule.initial_fraction = value,
-                "lower_fraction" => rule.lower_fraction = value,
-                "upper_fraction" => rule.upper_fraction = value,
+                "initial_fraction" => bound_rule.initial_fraction = value,
+                "lower_fraction" => bound_rule.lower_fraction = value,
+                "upper_fraction" => bound_rule.upper_fraction = value,
                 other => {
                     return Err(invalid_argument(format!(
                         "bounds: unknown key '{other}' (expected initial_fraction, lower_fraction, upper_fraction)"
@@ -273,10 +284,57 @@ fn settings(
                 }
             }
         }
-        settings.bounds = rule;
     }
-    settings.coulomb_smoothing = coulomb_smoothing;
-    settings.viscous = viscous;
+
+    let derived = check(derive_gains(robot, q0, control_rate, &rule))?;
+    let mut settings = ControllerSettings {
+        parameterization,
+        adaptive,
+        bounds: bound_rule,
+        coulomb_smoothing,
+        viscous,
+        ..derived.settings
+    };
+    // Uniform ρ given: every joint's own ρ; else the rule's per-parameter ρ (for this parameterization).
+    settings.adaptation_gains = if all.rho_body.is_some() || all.rho_joint.is_some() {
+        None
+    } else {
+        Some(adaptation_gains(
+            robot,
+            &derived.effective_inertias,
+            rule.lambda.min(control_rate / 50.0),
+            rule.adaptation_bandwidth,
+            parameterization,
+            viscous,
+        ))
+    };
+    let p = parameterization.len();
+    let columns = if viscous { 3 } else { 2 };
+    let n = model.dof();
+    for (j, own) in per_joint.iter().enumerate() {
+        let g = &mut settings.gains[j];
+        if let Some(v) = own.lambda.or(all.lambda) {
+            g.lambda = v;
+        }
+        if let Some(v) = own.k_joint.or(all.k_joint) {
+            g.k_joint = v;
+        }
+        if let Some(v) = own.k_body.or(all.k_body) {
+            g.k_body = v;
+        }
+        g.rho_body = own.rho_body.or(all.rho_body).unwrap_or(0.0);
+        g.rho_joint = own.rho_joint.or(all.rho_joint).unwrap_or(0.0);
+        // A joint's own ρ replaces the rule's for its body's and its actuator's parameters.
+        if let Some(rho) = settings.adaptation_gains.as_mut() {
+            if let Some(v) = own.rho_body {
+                rho[j * p..(j + 1) * p].fill(v);
+            }
+            if let Some(v) = own.rho_joint {
+                let at = n * p + j * columns;
+                rho[at..at + columns].fill(v);
+            }
+        }
+    }
     Ok(settings)
 }
 
@@ -300,20 +358,29 @@ impl Controller {
     /// expression in ``t`` (str, e.g. ``"0.5*sin(2*t)"``; velocity and acceleration by symbolic
     /// differentiation), a number (held) or a callable ``f(t) -> (position, velocity, acceleration)``.
     ///
-    /// ``gains`` maps ``lambda`` (1/s), ``k_joint``, ``k_body`` (one number or the 6 diagonal entries of K)
-    /// or ``k_body_bandwidth`` (K = bandwidth · diag(M) per body), ``rho`` (both adaptation gains),
-    /// ``rho_body``, ``rho_joint`` to values for every joint, and ``joints`` to a mapping joint name → the
-    /// same keys for one joint; unset gains keep the library's defaults (``JointGains::default``).
-    /// ``bounds`` maps ``initial_fraction``, ``lower_fraction``, ``upper_fraction`` (the initial
-    /// estimates and the adaptation bounds as fractions of the nominal parameters).
+    /// Unset gains follow the library's rule from the model (the scenario's defaults too): at the
+    /// configuration ``q0`` (default: the trajectories' positions at ``t = 0``) and ``control_rate`` (Hz),
+    /// ``k_a`` = joint_bandwidth · the joint's effective inertia, ``K`` = body_bandwidth · diag(M) per
+    /// body, ``λ`` ≤ control_rate / 50, scale-free adaptation gains, all kept inside the sampled-loop
+    /// limit. ``gains`` maps the rule's knobs ``joint_bandwidth``, ``body_bandwidth`` (or
+    /// ``k_body_bandwidth``), ``adaptation_bandwidth``, ``loop_fraction``, and overrides for every joint
+    /// ``lambda`` (1/s), ``k_joint``, ``k_body`` (one number or the 6 diagonal entries of K), ``rho``
+    /// (both adaptation gains; replaces the per-parameter rule), ``rho_body``, ``rho_joint``, and
+    /// ``joints`` to a mapping joint name → ``lambda``, ``k_joint``, ``k_body``, ``rho_body``,
+    /// ``rho_joint`` for one joint. ``bounds`` maps ``initial_fraction``, ``lower_fraction``,
+    /// ``upper_fraction`` (the initial estimates and the adaptation bounds as fractions of the nominal
+    /// parameters).
     #[new]
-    #[pyo3(signature = (robot, trajectories, gains = None, *, adaptive = true,
-        parameterization = "zhu13", bounds = None, coulomb_smoothing = 0.0, viscous = false))]
+    #[pyo3(signature = (robot, trajectories, gains = None, *, control_rate = 1000.0, q0 = None,
+        adaptive = true, parameterization = "zhu13", bounds = None, coulomb_smoothing = 0.0,
+        viscous = false))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         robot: &Robot,
         trajectories: &Bound<'_, PyMapping>,
         gains: Option<&Bound<'_, PyMapping>>,
+        control_rate: f64,
+        q0: Option<&Bound<'_, PyAny>>,
         adaptive: bool,
         parameterization: &str,
         bounds: Option<&Bound<'_, PyMapping>>,
@@ -321,6 +388,7 @@ impl Controller {
         viscous: bool,
     ) -> PyResult<Controller> {
         let lib_robot = robot.inner.as_ref().clone();
+        let model = lib_robot.model();
         let failure: Failure = Arc::new(Mutex::new(None));
         let mut named = Vec::new();
         for item in trajectories.items()?.iter() {
@@ -334,8 +402,22 @@ impl Controller {
             let parsed = trajectory(&joint, &value, &failure)?;
             named.push((joint, parsed));
         }
+        let ordered = check(trajectories_by_name(model, named))?;
+        let q0 = match q0 {
+            Some(q0) => joint_values(model, q0, "q0")?,
+            None => {
+                let start: Vec<f64> = ordered.iter().map(|t| t.evaluate(0.0).position).collect();
+                if let Some(failure) = failure.lock().ok().and_then(|mut slot| slot.take()) {
+                    return Err(failure);
+                }
+                start
+            }
+        };
+        check(lib_robot.check_joint_values("q0", &q0))?;
         let settings = settings(
             &lib_robot,
+            &q0,
+            control_rate,
             gains,
             adaptive,
             parameterization,
@@ -344,14 +426,8 @@ impl Controller {
             viscous,
         )?;
         let n = lib_robot.dof();
-        let joint_names = lib_robot
-            .model()
-            .joint_names()
-            .map(str::to_string)
-            .collect();
-        let inner = check(VdcController::with_named_trajectories(
-            lib_robot, settings, named,
-        ))?;
+        let joint_names = model.joint_names().map(str::to_string).collect();
+        let inner = check(VdcController::new(lib_robot, settings, ordered))?;
         Ok(Controller {
             inner,
             joint_names,

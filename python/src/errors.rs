@@ -66,7 +66,10 @@ pub fn graph_error(e: &GraphError) -> PyErr {
         GraphError::UnknownJoint { .. } | GraphError::UnknownLink { .. } => {
             UnknownNameError::new_err(message)
         }
-        GraphError::WrongLength { .. } => DynamicsError::new_err(message),
+        // Errors of an input (a joint array) rather than of the description.
+        GraphError::WrongLength { .. }
+        | GraphError::NotFinite { .. }
+        | GraphError::Massless { .. } => DynamicsError::new_err(message),
         _ => UrdfError::new_err(message),
     }
 }

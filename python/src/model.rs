@@ -125,6 +125,23 @@ impl Model {
             .collect()
     }
 
+    /// The mass of the whole robot, every body (the root included), kg.
+    #[getter]
+    fn total_mass(&self) -> f64 {
+        self.inner.total_mass()
+    }
+
+    /// A configuration drawn uniformly within the joint limits (continuous joints and joints without
+    /// limits in [-π, π), prismatic joints without limits in [-1, 1) m), the same for the same ``seed``
+    /// on every platform.
+    fn random_configuration<'py>(
+        &self,
+        py: Python<'py>,
+        seed: u64,
+    ) -> Bound<'py, numpy::PyArray1<f64>> {
+        convert::array(py, &vdc::prelude::random_configuration(&self.inner, seed))
+    }
+
     /// Index of a movable joint in model order. Raises :class:`UnknownNameError`.
     fn joint_index(&self, name: &str) -> PyResult<usize> {
         self.inner.joint_index(name).map_err(|e| graph_error(&e))

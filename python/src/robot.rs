@@ -3,15 +3,17 @@
 
 use std::sync::Arc;
 
+use nalgebra::{Matrix3xX, Matrix6xX};
 use numpy::{PyArray1, PyArray2};
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyMapping};
 use vdc::graph::kinematics::{link_world_poses, update_placements, update_world_poses};
 use vdc::prelude::{
-    Actuator as LibActuator, BaseState, DynamicsWorkspace, FloatingWorkspace, Plant as LibPlant,
-    Robot as LibRobot, SpatialVector, Transform, floating_forward_dynamics,
-    floating_inverse_dynamics, forward_dynamics, inverse_dynamics, mass_matrix,
+    Actuator as LibActuator, BaseState, DynamicsWorkspace, FloatingWorkspace, JacobianFrame,
+    KinematicsWorkspace, Plant as LibPlant, Robot as LibRobot, SpatialVector, Transform,
+    floating_forward_dynamics, floating_inverse_dynamics, forward_dynamics, inverse_dynamics,
+    mass_matrix,
 };
 
 use crate::convert::{self, check, joint_values};
@@ -96,6 +98,9 @@ pub struct Robot {
     placements: Vec<Transform>,
     world: Vec<Transform>,
     frames: Vec<Transform>,
+    kinematics: KinematicsWorkspace,
+    jacobian: Matrix6xX<f64>,
+    com_jacobian: Matrix3xX<f64>,
 }
 
 impl Robot {
@@ -111,6 +116,9 @@ impl Robot {
             placements: vec![Transform::identity(); nb],
             world: vec![Transform::identity(); nb],
             frames: vec![Transform::identity(); nf],
+            kinematics: KinematicsWorkspace::new(robot.model()),
+            jacobian: Matrix6xX::zeros(robot.dof()),
+            com_jacobian: Matrix3xX::zeros(robot.dof()),
             inner: Arc::new(robot),
         }
     }
@@ -153,6 +161,9 @@ fn with_actuators(robot: LibRobot, actuators: &Bound<'_, PyAny>) -> PyResult<Lib
 
 /// Two arrays returned together (the base's six numbers and the joints').
 type ArrayPair<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>);
+
+/// A vector and a matrix returned together (the mass centre and its Jacobian).
+type ArrayPair2<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray2<f64>>);
 
 /// The floating base's pose and velocity.
 fn base_state(pose: &Bound<'_, PyAny>, velocity: &Bound<'_, PyAny>) -> PyResult<BaseState> {
@@ -408,6 +419,81 @@ impl Robot {
             out.set_item(&frame.name, convert::pose_array(py, pose))?;
         }
         Ok(out)
+    }
+
+    /// The Jacobian (6 × n, rows ``[v; ω]``) of link frame ``frame`` at ``q``: column ``j`` is the
+    /// frame's motion per unit rate of joint ``j`` (``v`` the velocity of the frame's origin). With
+    /// ``expressed="world"`` both halves are in world coordinates (Pinocchio's ``LOCAL_WORLD_ALIGNED``),
+    /// with ``"local"`` in the frame's own. The root is welded to the world at the identity.
+    #[pyo3(signature = (frame, q, expressed = "world"))]
+    fn frame_jacobian<'py>(
+        &mut self,
+        py: Python<'py>,
+        frame: &str,
+        q: &Bound<'py, PyAny>,
+        expressed: &str,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let expressed = match expressed {
+            "world" => JacobianFrame::WorldAligned,
+            "local" => JacobianFrame::Local,
+            other => {
+                return Err(invalid_argument(format!(
+                    "expressed: '{other}' is not one of 'world', 'local'"
+                )));
+            }
+        };
+        let model = self.inner.model();
+        let f = model.frame_index(frame).map_err(|e| graph_error(&e))?;
+        let q = joint_values(model, q, "q")?;
+        self.kinematics
+            .update(model, &q)
+            .map_err(|e| graph_error(&e))?;
+        self.kinematics
+            .frame_jacobian(model, f, expressed, &mut self.jacobian)
+            .map_err(|e| graph_error(&e))?;
+        let j = &self.jacobian;
+        Ok(convert::matrix(py, 6, j.ncols(), |r, c| j[(r, c)]))
+    }
+
+    /// The mass centre (3,) of the bodies that move, in world coordinates, at ``q`` (the root is welded
+    /// to the world, as for a fixed base). Raises :class:`DynamicsError` when they have no mass.
+    fn center_of_mass<'py>(
+        &mut self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let model = self.inner.model();
+        let q = joint_values(model, q, "q")?;
+        self.kinematics
+            .update(model, &q)
+            .map_err(|e| graph_error(&e))?;
+        let com = self
+            .kinematics
+            .center_of_mass(model)
+            .map_err(|e| graph_error(&e))?;
+        Ok(convert::array(py, com.as_slice()))
+    }
+
+    /// The mass centre (3,) and its Jacobian ``∂c/∂q`` (3 × n) at ``q``.
+    fn center_of_mass_jacobian<'py>(
+        &mut self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+    ) -> PyResult<ArrayPair2<'py>> {
+        let model = self.inner.model();
+        let q = joint_values(model, q, "q")?;
+        self.kinematics
+            .update(model, &q)
+            .map_err(|e| graph_error(&e))?;
+        let com = self
+            .kinematics
+            .center_of_mass_jacobian(model, &mut self.com_jacobian)
+            .map_err(|e| graph_error(&e))?;
+        let j = &self.com_jacobian;
+        Ok((
+            convert::array(py, com.as_slice()),
+            convert::matrix(py, 3, j.ncols(), |r, c| j[(r, c)]),
+        ))
     }
 
     fn __repr__(&self) -> String {

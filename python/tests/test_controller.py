@@ -78,6 +78,34 @@ def test_the_loop_gives_what_the_library_simulation_gives(tmp_path):
         plant.advance(tau, 1e-3, 2)
 
 
+def test_default_gains_are_the_library_rule_as_a_scenario_applies_it(tmp_path):
+    """A scenario that gives no gain, run by vdc.simulate, and a Controller given none, stepped from
+    Python: the same efforts at every step, so both take their defaults from the one rule."""
+    urdf = DUAL_ARM.as_posix()
+    joints = "".join(f'[joints.{name}]\ndesired = "{text}"\n' for name, text in DESIRED.items())
+    path = tmp_path / "defaults.toml"
+    path.write_text(
+        f'robot = "{urdf}"\nduration = 0.5\ncontrol_rate = 500.0\ngravity = [0.0, 0.0, -9.81]\n'
+        "[actuators]\nrotor_inertia = 0.5\ncoulomb_smoothing = 0.01\n" + joints
+    )
+    run = vdc.simulate(path, certificate=False)
+    robot = vdc.Robot(
+        vdc.Model.from_urdf(DUAL_ARM),
+        gravity=[0, 0, -9.81],
+        actuators=vdc.Actuator(rotor_inertia=0.5, coulomb_smoothing=0.01),
+    )
+    controller = vdc.Controller(robot, DESIRED, control_rate=500.0, coulomb_smoothing=0.01)
+    assert controller.gains["right_joint1"]["k_joint"] > 0
+    plant = vdc.Plant(robot, run["q"][0], run["qd"][0])
+    for k, t in enumerate(run["time"]):
+        tau = controller.step(t, plant.q, plant.qd)
+        np.testing.assert_allclose(tau, run["tau"][k], rtol=0, atol=1e-9)
+        plant.advance(tau, 1.0 / 500.0, 2)
+    # And they track: the second half's largest error, measured 4.0e-7 rad over 0.5 s.
+    error = np.abs(run["q_desired"] - run["q"])[len(run["time"]) // 2 :].max()
+    assert error < 1.2e-6, error
+
+
 def sinusoid(t):
     return (0.5 * math.sin(2 * t), math.cos(2 * t), -2.0 * math.sin(2 * t))
 
@@ -102,11 +130,11 @@ def test_a_python_callable_drives_the_controller_as_its_expression_does():
 def test_constants_and_per_joint_gains():
     robot = paper_robot()
     trajectories = {name: 0.1 for name in robot.joint_names}
-    gains = {"k_body_bandwidth": 20.0, "joints": {"left_joint2": {"lambda": 3.0, "k_joint": 7.0}}}
+    gains = {"body_bandwidth": 20.0, "joints": {"left_joint2": {"lambda": 3.0, "k_joint": 7.0}}}
     controller = vdc.Controller(robot, trajectories, gains, adaptive=False)
     g = controller.gains
     assert g["left_joint2"]["lambda"] == 3.0 and g["left_joint2"]["k_joint"] == 7.0
-    assert g["left_joint1"]["lambda"] == 10.0  # the library's default
+    assert g["left_joint1"]["lambda"] == 10.0  # the rule's: min(10, control_rate / 50)
     assert g["left_joint1"]["k_body"].shape == (6,) and g["left_joint1"]["k_body"][0] > 0
     q_desired, qd_desired, _ = controller.desired(5.0)
     assert np.array_equal(q_desired, np.full(6, 0.1)) and not qd_desired.any()

@@ -290,16 +290,21 @@ def test_a_callable_that_raises_or_returns_nonsense(arm):
     def broken(t):
         raise ZeroDivisionError("no trajectory here")
 
-    controller = vdc.Controller(arm, held(arm, right_joint1=broken))
+    controller = vdc.Controller(arm, held(arm, right_joint1=broken), q0=np.zeros(6))
     with raises(vdc.TrajectoryError, "trajectory of joint 'right_joint1' at t = 0", "no trajectory here") as info:
         controller.step(0.0, np.zeros(6), np.zeros(6))
     assert isinstance(info.value.__cause__, ZeroDivisionError)
-    wrong = vdc.Controller(arm, held(arm, right_joint1=lambda t: 1.0))
+    wrong = vdc.Controller(arm, held(arm, right_joint1=lambda t: 1.0), q0=np.zeros(6))
     with raises(vdc.TrajectoryError, "must return (position, velocity, acceleration)", "float"):
         wrong.step(0.0, np.zeros(6), np.zeros(6))
     with raises(vdc.TrajectoryError, "right_joint1"):
         wrong.desired(0.5)
-    not_finite = vdc.Controller(arm, held(arm, right_joint1=lambda t: (math.nan, 0.0, 0.0)))
+    # Without q0 the trajectories are evaluated at t = 0 for the gain rule: the error surfaces there.
+    with raises(vdc.TrajectoryError, "trajectory of joint 'right_joint1' at t = 0", "no trajectory here"):
+        vdc.Controller(arm, held(arm, right_joint1=broken), q0=None)
+    not_finite = vdc.Controller(
+        arm, held(arm, right_joint1=lambda t: (math.nan, 0.0, 0.0)), q0=np.zeros(6)
+    )
     with raises(vdc.DynamicsError, "right_joint1"):
         not_finite.step(0.0, np.zeros(6), np.zeros(6))
 
@@ -311,10 +316,16 @@ def test_bad_gains(arm):
         vdc.Controller(arm, held(arm), {"k_joint": -1.0})
     with raises(vdc.DynamicsError, "gains: k_body: expected 6 numbers, got 2"):
         vdc.Controller(arm, held(arm), {"k_body": [1.0, 2.0]})
-    with raises(vdc.DynamicsError, "either k_body or k_body_bandwidth"):
+    with raises(vdc.DynamicsError, "gains: give either k_body or body_bandwidth, not both"):
         vdc.Controller(arm, held(arm), {"k_body": 1.0, "k_body_bandwidth": 20.0})
-    with raises(vdc.DynamicsError, "body gain bandwidth", "must be positive"):
-        vdc.Controller(arm, held(arm), {"k_body_bandwidth": -2.0})
+    with raises(vdc.DynamicsError, "gains: give either k_joint or joint_bandwidth, not both"):
+        vdc.Controller(arm, held(arm), {"k_joint": 1.0, "joint_bandwidth": 20.0})
+    with raises(vdc.DynamicsError, "body_bandwidth: -2 must be finite and non-negative"):
+        vdc.Controller(arm, held(arm), {"body_bandwidth": -2.0})
+    with raises(vdc.DynamicsError, "control_rate", "must be positive"):
+        vdc.Controller(arm, held(arm), control_rate=0.0)
+    with raises(vdc.DynamicsError, "q0: expected 6 values"):
+        vdc.Controller(arm, held(arm), q0=[0.0])
     with raises(vdc.UnknownNameError, "no movable joint named 'hip'"):
         vdc.Controller(arm, held(arm), {"joints": {"hip": {"lambda": 1.0}}})
     with raises(vdc.DynamicsError, "gains: joints.left_joint1.gain: unknown key"):
@@ -352,7 +363,7 @@ def test_a_scenario_with_an_unknown_key_or_a_bad_value(tmp_path):
     with raises(vdc.ScenarioError, "bad.toml", "speed"):
         vdc.simulate(path)
     path.write_text(f'robot = "{robot}"\nduration = -1.0\ncontrol_rate = 100.0\n')
-    with raises(vdc.ScenarioError, "bad.toml: duration: -1 must be positive"):
+    with raises(vdc.ScenarioError, "bad.toml: line 2: duration: -1 must be positive"):
         vdc.simulate(path)
     path.write_text('robot = "missing.urdf"\nduration = 1.0\ncontrol_rate = 100.0\n')
     with raises(vdc.ScenarioError, "bad.toml: robot:", "missing.urdf"):

@@ -108,6 +108,11 @@ class Model:
     @property
     def warnings(self) -> list[str]:
         """Findings that did not stop loading (e.g. a link without inertia), one line each."""
+    @property
+    def total_mass(self) -> float:
+        """The mass of the whole robot, every body (the root included), kg."""
+    def random_configuration(self, seed: int) -> FloatArray:
+        """A configuration drawn uniformly within the joint limits, the same for the same ``seed``."""
     def joint_index(self, name: str) -> int:
         """Index of a movable joint in model order. Raises :class:`UnknownNameError`."""
     def joint_vector(self, values: Mapping[str, float]) -> FloatArray:
@@ -225,6 +230,14 @@ class Robot:
         """The world placement (4x4) of link frame ``frame`` at ``q``; ``base_pose`` places the root body."""
     def frame_placements(self, q: JointValues, base_pose: Optional[Pose] = None) -> dict[str, FloatArray]:
         """The world placement (4x4) of every link frame at ``q``, by frame name."""
+
+    def frame_jacobian(self, frame: str, q: JointValues, expressed: str = "world") -> FloatArray:
+        """The Jacobian (6 x n, rows ``[v; w]``) of link frame ``frame`` at ``q``, in world coordinates
+        (``"world"``, Pinocchio's LOCAL_WORLD_ALIGNED) or the frame's own (``"local"``)."""
+    def center_of_mass(self, q: JointValues) -> FloatArray:
+        """The mass centre (3,) of the bodies that move, in world coordinates, at ``q``."""
+    def center_of_mass_jacobian(self, q: JointValues) -> tuple[FloatArray, FloatArray]:
+        """The mass centre (3,) and its Jacobian (3 x n) at ``q``."""
 
 class Plant:
     """The simulated robot: true dynamics integrated by RK4 with the efforts held over each step."""
