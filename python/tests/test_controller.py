@@ -86,7 +86,9 @@ def test_default_gains_are_the_library_rule_as_a_scenario_applies_it(tmp_path):
     path = tmp_path / "defaults.toml"
     path.write_text(
         f'robot = "{urdf}"\nduration = 0.5\ncontrol_rate = 500.0\ngravity = [0.0, 0.0, -9.81]\n'
-        "[actuators]\nrotor_inertia = 0.5\ncoulomb_smoothing = 0.01\n" + joints
+        # The URDF's <dynamics friction> would be the scenario's default: zero it, as the Robot has none.
+        "[actuators]\nrotor_inertia = 0.5\ncoulomb = 0.0\nviscous = 0.0\ncoulomb_smoothing = 0.01\n"
+        + joints
     )
     run = vdc.simulate(path, certificate=False)
     robot = vdc.Robot(
