@@ -140,4 +140,53 @@ mod tests {
         assert_eq!(coulomb_shape(0.0, 0.0), 0.0);
         assert_eq!(coulomb_shape(-2.0, 0.0), -1.0);
     }
+
+    /// Paper eq. 10's friction written out: `k_c tanh(q̇/ε) + b q̇`, or `k_c sign(q̇) + b q̇` with ε = 0,
+    /// the viscous term included (a lost `b q̇` would leave the law monotonic and pass the test above).
+    #[test]
+    fn friction_is_the_coulomb_and_viscous_law() {
+        let smooth = Actuator {
+            rotor_inertia: 2.0,
+            coulomb: 0.4,
+            viscous: 0.1,
+            coulomb_smoothing: 0.01,
+        };
+        let exact = Actuator {
+            coulomb_smoothing: 0.0,
+            ..smooth
+        };
+        for qd in [-3.0, -0.02, -0.004, 0.0, 0.003, 0.01, 0.5, 7.0] {
+            let viscous = 0.1 * qd;
+            let expected = 0.4 * (qd / 0.01_f64).tanh() + viscous;
+            assert!((smooth.friction(qd) - expected).abs() < 1e-15, "{qd}");
+            let sign = if qd > 0.0 {
+                1.0
+            } else if qd < 0.0 {
+                -1.0
+            } else {
+                0.0
+            };
+            assert!(
+                (exact.friction(qd) - (0.4 * sign + viscous)).abs() < 1e-15,
+                "{qd}"
+            );
+        }
+        // Far out the viscous term dominates: 0.4 + 0.1·7 = 1.1 N·m.
+        assert!((smooth.friction(7.0) - 1.1).abs() < 1e-12);
+        assert!(smooth.is_valid());
+        assert!(
+            !Actuator {
+                viscous: -0.1,
+                ..smooth
+            }
+            .is_valid()
+        );
+        assert!(
+            !Actuator {
+                coulomb: f64::NAN,
+                ..smooth
+            }
+            .is_valid()
+        );
+    }
 }
