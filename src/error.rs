@@ -87,7 +87,7 @@ pub enum CliError {
     },
 }
 
-/// What can be wrong with one line of `vdc dynamics` input.
+/// What can be wrong with one line of `vdc dynamics` or `vdc kinematics` input.
 #[derive(Debug, Error)]
 pub enum LineError {
     /// The line is not valid JSON.
@@ -156,7 +156,9 @@ pub enum LineError {
     )]
     NeitherQddNorTau,
     /// A top-level value that is not an object of joint values.
-    #[error("\"{key}\" must be an object mapping joint names to numbers, found {found}")]
+    #[error(
+        "\"{key}\" must be an object mapping joint names to numbers, or an array of numbers in model order, found {found}"
+    )]
     NotJointMap {
         /// The key (`q`, `qd`, ...).
         key: &'static str,
@@ -174,6 +176,38 @@ pub enum LineError {
         joint: String,
         /// Extra help (empty or starting with a separator).
         hint: String,
+    },
+    /// An array of joint values whose length is not the number of movable joints.
+    #[error(
+        "\"{key}\": an array needs one value per movable joint in model order, {expected}, found {found}"
+    )]
+    WrongCount {
+        /// The key (`q`, `qd`, ...).
+        key: &'static str,
+        /// The robot's number of movable joints.
+        expected: usize,
+        /// The array's length.
+        found: usize,
+    },
+    /// A `vdc kinematics` line that is not an object.
+    #[error("expected a JSON object with the key \"q\", found {found}")]
+    NotConfiguration {
+        /// The kind of JSON value found.
+        found: &'static str,
+    },
+    /// A `vdc kinematics` key other than `q`.
+    #[error("unknown key \"{key}\" (expected only \"q\")")]
+    UnknownConfigurationKey {
+        /// The key found.
+        key: String,
+    },
+    /// A Jacobian of the result overflowed.
+    #[error(
+        "the Jacobian of link '{link}' is not finite (the configuration's values are too large)"
+    )]
+    NonFiniteJacobian {
+        /// The first link with a non-finite Jacobian.
+        link: String,
     },
     /// A movable joint without a value.
     #[error("\"{key}\": no value for joint '{joint}'{more}")]
@@ -205,6 +239,9 @@ pub enum LineError {
         /// The first joint with a non-finite result.
         joint: String,
     },
+    /// The kinematics refused the configuration.
+    #[error(transparent)]
+    Kinematics(GraphError),
     /// The dynamics refused the state.
     #[error(transparent)]
     Dynamics(#[from] DynamicsError),

@@ -379,3 +379,63 @@ fn help_and_version_succeed() {
     assert!(help.contains("--gravity") && help.contains("--armature") && help.contains("--input"));
     assert!(Path::new(env!("CARGO_BIN_EXE_vdc")).exists());
 }
+
+/// `vdc dynamics` reads each of `q`, `qd`, `qdd` and `tau` as a map by name or as an array in model order,
+/// and gives the same line for both; an array of the wrong length names the key and the counts.
+#[test]
+fn dynamics_accepts_arrays_in_model_order() {
+    let urdf = root().join("robots/dual_arm_3link/robot.urdf");
+    let urdf = urdf.to_str().unwrap();
+    let names = [
+        "left_joint1",
+        "left_joint2",
+        "left_joint3",
+        "right_joint1",
+        "right_joint2",
+        "right_joint3",
+    ];
+    let map = |values: [f64; 6]| -> String {
+        let entries: Vec<String> = names
+            .iter()
+            .zip(values)
+            .map(|(n, v)| format!("\"{n}\": {v}"))
+            .collect();
+        format!("{{{}}}", entries.join(", "))
+    };
+    let q = [0.1, -0.2, 0.3, 0.4, -0.5, 0.6];
+    let qd = [1.0, 0.5, -0.5, 0.2, 0.0, -1.0];
+    let qdd = [0.3, 0.2, 0.1, -0.1, -0.2, -0.3];
+    for last in ["qdd", "tau"] {
+        let by_name = format!(
+            "{{\"q\": {}, \"qd\": {}, \"{last}\": {}}}",
+            map(q),
+            map(qd),
+            map(qdd)
+        );
+        let mixed = format!(
+            "{{\"q\": {:?}, \"qd\": {}, \"{last}\": {:?}}}",
+            q,
+            map(qd),
+            qdd
+        );
+        let out = vdc_ok(&["dynamics", urdf], &format!("{by_name}\n{mixed}\n"));
+        let lines: Vec<&str> = out.lines().collect();
+        assert_eq!(lines.len(), 2);
+        assert_eq!(
+            lines[0], lines[1],
+            "{last}: arrays and maps give the same line"
+        );
+    }
+    let out = vdc(
+        &["dynamics", urdf],
+        "{\"q\": [0, 0], \"qd\": [0, 0, 0, 0, 0, 0], \"qdd\": [0, 0, 0, 0, 0, 0]}\n",
+    );
+    assert_eq!(out.status.code(), Some(2));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        stderr.contains(
+            "line 1: \"q\": an array needs one value per movable joint in model order, 6, found 2"
+        ),
+        "{stderr}"
+    );
+}

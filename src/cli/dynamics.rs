@@ -3,7 +3,8 @@
 //!
 //! Each input line is one state, `{"q": {JOINT: value}, "qd": {...}, "qdd": {...}}` for inverse dynamics
 //! or `{"q": ..., "qd": ..., "tau": {...}}` for forward dynamics; every movable joint must be present in
-//! each map. Each output line holds the result keyed by joint (`"tau"` or `"qdd"`) and the world pose of
+//! each map. Any of the four may instead be an array of one value per joint in model order
+//! (`"q": [0.1, 0.2, ...]`, the order `vdc inspect` lists). Each output line holds the result keyed by joint (`"tau"` or `"qdd"`) and the world pose of
 //! every link, `"links": {LINK: {"R": [[..], [..], [..]], "p": [x, y, z]}}`, in the model's order.
 //! Blank lines are skipped; the first bad line stops the run with an error naming the line.
 
@@ -289,20 +290,24 @@ impl<'a> Evaluator<'a> {
     }
 }
 
-/// Fills `out` (model order) from a JSON object of joint values; every movable joint must be present,
-/// once.
-fn read_joint_values(
+/// Fills `out` (model order) from the joint values under `key`: an object mapping every movable joint's
+/// name to its value, once each, or an array of one value per joint in model order.
+pub(crate) fn read_joint_values(
     model: &Model,
     key: &'static str,
     value: &Json,
     out: &mut [f64],
     seen: &mut [bool],
 ) -> Result<(), LineError> {
-    let Json::Object(entries) = value else {
-        return Err(LineError::NotJointMap {
-            key,
-            found: value.kind(),
-        });
+    let entries = match value {
+        Json::Object(entries) => entries,
+        Json::Array(items) => return fill_from_array(model, key, items, out),
+        _ => {
+            return Err(LineError::NotJointMap {
+                key,
+                found: value.kind(),
+            });
+        }
     };
     seen.fill(false);
     fill_from_entries(model, key, entries, out, seen)?;
@@ -318,6 +323,35 @@ fn read_joint_values(
             joint: model.joints()[j].name.clone(),
             more,
         });
+    }
+    Ok(())
+}
+
+/// An array in model order: exactly one finite number per movable joint.
+fn fill_from_array(
+    model: &Model,
+    key: &'static str,
+    items: &[Json],
+    out: &mut [f64],
+) -> Result<(), LineError> {
+    if items.len() != model.dof() {
+        return Err(LineError::WrongCount {
+            key,
+            expected: model.dof(),
+            found: items.len(),
+        });
+    }
+    for ((slot, item), joint) in out.iter_mut().zip(items).zip(model.joints()) {
+        *slot = match item {
+            Json::Number(x) if x.is_finite() => *x,
+            _ => {
+                return Err(LineError::NotNumber {
+                    key,
+                    joint: joint.name.clone(),
+                    found: item.abbreviated(),
+                });
+            }
+        };
     }
     Ok(())
 }

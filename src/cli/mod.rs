@@ -8,6 +8,7 @@ pub mod bench;
 pub mod dynamics;
 pub mod inspect;
 pub mod json_lines;
+pub mod kinematics;
 pub mod simulate;
 
 use std::io::Write;
@@ -38,6 +39,8 @@ pub enum Command {
     Inspect(inspect::InspectArgs),
     /// Inverse or forward dynamics of a robot for states read as JSON Lines.
     Dynamics(dynamics::DynamicsArgs),
+    /// Link placements, frame Jacobians and the mass centre for configurations read as JSON Lines.
+    Kinematics(kinematics::KinematicsArgs),
     /// Run a closed-loop VDC simulation described by a scenario file and write its results.
     Simulate(simulate::SimulateArgs),
     /// Time inverse and forward dynamics, the control step and the simulator period on random states.
@@ -50,6 +53,7 @@ impl Command {
         match self {
             Command::Inspect(args) => inspect::run(&args),
             Command::Dynamics(args) => dynamics::run(&args),
+            Command::Kinematics(args) => kinematics::run(&args),
             Command::Simulate(args) => simulate::run(&args),
             Command::Bench(args) => bench::run(&args),
         }
