@@ -2,7 +2,7 @@
 //!
 //! [`LineReader`] hands out one line at a time and never holds more than [`MAX_LINE_BYTES`] of a line: a
 //! stream without a newline (`/dev/zero`, a stuck producer) ends with an error naming the line instead of
-//! growing without bound. [`parse_object`] reads one line as a JSON object whose entries stay in the order
+//! growing without bound. [`parse_line`] reads one line as JSON whose objects keep their entries in the order
 //! written, duplicates included, so that a repeated key is reported rather than silently overwritten (the
 //! ordinary JSON map keeps only the last value).
 

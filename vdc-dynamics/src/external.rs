@@ -96,22 +96,39 @@ pub struct ExternalLoad {
 }
 
 impl ExternalLoad {
-    /// A wrench at the origin of link `link`, in that link's axes.
+    /// A wrench `[f; m]` at the origin of link `link`, in that link's axes: a [`SpatialVector`] or a plain
+    /// array `[fx, fy, fz, mx, my, mz]` (N, N·m).
     pub fn in_link(
         model: &Model,
         link: &str,
-        wrench: SpatialVector,
+        wrench: impl Into<SpatialVector>,
     ) -> Result<ExternalLoad, DynamicsError> {
-        ExternalLoad::new(model, link, wrench, WrenchFrame::Link)
+        ExternalLoad::new(model, link, wrench.into(), WrenchFrame::Link)
     }
 
-    /// A wrench at the origin of link `link`, in world axes.
+    /// A wrench `[f; m]` at the origin of link `link`, in world axes: a [`SpatialVector`] or a plain array
+    /// `[fx, fy, fz, mx, my, mz]` (N, N·m).
+    ///
+    /// ```
+    /// use vdc_dynamics::ExternalLoad;
+    /// use vdc_graph::{Inertial, JointSpec, RobotBuilder};
+    ///
+    /// let model = RobotBuilder::new("arm")
+    ///     .link("base")
+    ///     .body("link", Inertial::solid_box(1.0, [0.25, 0.0, 0.0], [0.5, 0.05, 0.05]))
+    ///     .revolute("shoulder", "base", "link", JointSpec::new().axis([0.0, 1.0, 0.0]))
+    ///     .build()?;
+    /// // 5 N pushing down on the link, whatever its pose.
+    /// let push = ExternalLoad::in_world(&model, "link", [0.0, 0.0, -5.0, 0.0, 0.0, 0.0])?;
+    /// assert_eq!(push.wrench[2], -5.0);
+    /// # Ok::<(), vdc_dynamics::DynamicsError>(())
+    /// ```
     pub fn in_world(
         model: &Model,
         link: &str,
-        wrench: SpatialVector,
+        wrench: impl Into<SpatialVector>,
     ) -> Result<ExternalLoad, DynamicsError> {
-        ExternalLoad::new(model, link, wrench, WrenchFrame::World)
+        ExternalLoad::new(model, link, wrench.into(), WrenchFrame::World)
     }
 
     /// The weight `mass · gravity` (world axes, m/s², e.g. `[0, 0, -9.81]`) of a point mass held at `point`
@@ -286,7 +303,7 @@ impl ExternalWrenches {
         &mut self,
         model: &Model,
         link: &str,
-        wrench: SpatialVector,
+        wrench: impl Into<SpatialVector>,
     ) -> Result<(), DynamicsError> {
         self.add_load(model, &[], &ExternalLoad::in_link(model, link, wrench)?)
     }
@@ -298,7 +315,7 @@ impl ExternalWrenches {
         model: &Model,
         link: &str,
         q: &[f64],
-        wrench: SpatialVector,
+        wrench: impl Into<SpatialVector>,
     ) -> Result<(), DynamicsError> {
         self.add_load(model, q, &ExternalLoad::in_world(model, link, wrench)?)
     }
