@@ -247,9 +247,23 @@ pub enum LineError {
     Dynamics(#[from] DynamicsError),
 }
 
-/// Squeezes a message onto one line (newlines and runs of blanks become one space).
+/// Squeezes a message onto one line (newlines and runs of blanks become one space) and escapes any
+/// other control character (`\u{1b}`), so that no message can drive the terminal.
 pub fn one_line(message: &str) -> String {
-    message.split_whitespace().collect::<Vec<_>>().join(" ")
+    let mut line = String::with_capacity(message.len());
+    for word in message.split_whitespace() {
+        if !line.is_empty() {
+            line.push(' ');
+        }
+        for c in word.chars() {
+            if c.is_control() {
+                line.extend(c.escape_debug());
+            } else {
+                line.push(c);
+            }
+        }
+    }
+    line
 }
 
 impl From<crate::scenario::ScenarioError> for CliError {

@@ -282,11 +282,49 @@ fn toml_message(e: &toml::de::Error, text: &str) -> String {
         Some(span) => {
             let start = span.start.min(text.len());
             let line_number = text[..start].matches('\n').count() + 1;
-            let line = text.lines().nth(line_number - 1).unwrap_or("").trim();
+            let line_start = text[..start].rfind('\n').map_or(0, |i| i + 1);
+            let line = text[line_start..].lines().next().unwrap_or("");
+            let line = quoted_line(line, text[line_start..start].chars().count());
             format!("line {line_number} `{line}`: {message}")
         }
         None => message,
     }
+}
+
+/// Longest excerpt of a line quoted in an error, in characters.
+const QUOTED_LINE_CHARS: usize = 80;
+
+/// A line as an error quotes it: trimmed, at most [`QUOTED_LINE_CHARS`] characters around the
+/// character `at` (`…` marking a cut), control characters escaped so that none reaches the terminal.
+fn quoted_line(line: &str, at: usize) -> String {
+    let chars: Vec<char> = line.chars().collect();
+    let (mut first, mut last) = (0, chars.len());
+    while first < last && chars[first].is_whitespace() {
+        first += 1;
+    }
+    while last > first && chars[last - 1].is_whitespace() {
+        last -= 1;
+    }
+    if last - first > QUOTED_LINE_CHARS {
+        let window = QUOTED_LINE_CHARS - 2;
+        first = at.saturating_sub(window / 3).clamp(first, last - window);
+        last = first + window;
+    }
+    let mut quoted = String::new();
+    if first > 0 && chars[..first].iter().any(|c| !c.is_whitespace()) {
+        quoted.push('…');
+    }
+    for &c in &chars[first..last] {
+        if c.is_control() {
+            quoted.extend(c.escape_debug());
+        } else {
+            quoted.push(c);
+        }
+    }
+    if chars[last..].iter().any(|c| !c.is_whitespace()) {
+        quoted.push('…');
+    }
+    quoted
 }
 
 struct Checker<'a> {
@@ -558,7 +596,9 @@ fn build(raw: ScenarioFile, path: &Path, base: &Path) -> Result<Scenario, Scenar
         });
         let desired: Option<ExpressionTrajectory> = match &section.desired {
             Some(text) => Some(
+                // The run starts at t = 0, where the controller needs q̇_d and q̈_d too.
                 ExpressionTrajectory::parse(text)
+                    .and_then(|desired| desired.check_finite_at(0.0).map(|()| desired))
                     .map_err(|e| check.error(&key("desired"), e.to_string()))?,
             ),
             None => None,
