@@ -113,7 +113,7 @@ fn an_infinite_initial_velocity_names_the_file_and_the_key() {
     assert_eq!(
         error_line(&dir, &path),
         format!(
-            "error: {}: joints.left_joint2.desired: the velocity of expression \"sqrt(t)\" is not \
+            "error: {}: line 8: joints.left_joint2.desired: the velocity of expression \"sqrt(t)\" is not \
              finite at t = 0 s (it gives inf)",
             path.display()
         )
@@ -170,7 +170,7 @@ fn control_characters_are_escaped_not_echoed() {
     assert_eq!(
         error_line(&dir, &path),
         format!(
-            "error: {}: joints.left_joint3.desired: syntax error in expression \
+            "error: {}: line 10: joints.left_joint3.desired: syntax error in expression \
              \"t + \\u{{1b}}[2J\": unexpected character '\\u{{1b}}' at column 5",
             path.display()
         )
