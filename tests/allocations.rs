@@ -178,6 +178,27 @@ fn trajectories(n: usize) -> Vec<Box<dyn JointTrajectory>> {
 }
 
 #[test]
+fn long_and_deep_formulas_evaluate_without_allocating() {
+    let product = (1..=250)
+        .map(|k| format!("cos({}*t)", 0.001 * f64::from(k)))
+        .collect::<Vec<_>>()
+        .join("*");
+    // 200 levels of parentheses: past the small evaluation stack, on the large one.
+    let deep = format!("{}t{}", "(t + ".repeat(200), ")".repeat(200));
+    for text in [format!("0.1*{product}"), deep] {
+        let formula = ExpressionTrajectory::parse(&text).unwrap();
+        let mut sum = 0.0;
+        let count = allocations(|| {
+            for k in 0..100 {
+                sum += formula.evaluate(0.01 * f64::from(k)).acceleration;
+            }
+        });
+        assert!(sum.is_finite());
+        assert_eq!(count, 0, "{} allocations evaluating a formula", count);
+    }
+}
+
+#[test]
 fn control_steps_allocate_nothing() {
     for model in robots() {
         let robot = Robot::new(model).with_actuators(actuator()).unwrap();
