@@ -183,8 +183,8 @@ fn long_and_deep_formulas_evaluate_without_allocating() {
         .map(|k| format!("cos({}*t)", 0.001 * f64::from(k)))
         .collect::<Vec<_>>()
         .join("*");
-    // 200 levels of parentheses: past the small evaluation stack, on the large one.
-    let deep = format!("{}t{}", "(t + ".repeat(200), ")".repeat(200));
+    // 100 levels of `(t + …)`, 200 waiting operations: past the small evaluation stack, on the large one.
+    let deep = format!("{}t{}", "(t + ".repeat(100), ")".repeat(100));
     for text in [format!("0.1*{product}"), deep] {
         let formula = ExpressionTrajectory::parse(&text).unwrap();
         let mut sum = 0.0;

@@ -31,7 +31,7 @@ use super::{DesiredState, JointTrajectory, TrajectoryError};
 ///
 /// There is no implicit multiplication: write `2*t`, not `2t`. Sums and products
 /// may be arbitrarily long; real nesting (parentheses, calls, signs, chains of
-/// `^`) may go [`NESTING_LIMIT`](super::NESTING_LIMIT) levels deep.
+/// `^`) may go [`NESTING_LIMIT`](super::NESTING_LIMIT) waiting operations deep.
 ///
 /// ```
 /// use vdc_dynamics::trajectory::{ExpressionTrajectory, JointTrajectory};
