@@ -149,6 +149,19 @@ struct ScenarioFile {
     actuators: ActuatorSection,
     #[serde(default)]
     joints: BTreeMap<String, JointSection>,
+    #[serde(default)]
+    loads: Vec<LoadSection>,
+}
+
+/// A payload held between two times (`[[loads]]`).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct LoadSection {
+    link: String,
+    mass: f64,
+    centre: Option<Vec<f64>>,
+    from: Option<f64>,
+    until: Option<f64>,
 }
 
 /// A loaded, checked scenario: everything needed to build the plant, the controller and the run.
@@ -180,6 +193,8 @@ pub struct Scenario {
     pub armature_floors: Vec<(String, f64)>,
     /// The factor (≤ 1) by which the sampled-loop guard lowered the bandwidth gains.
     pub gain_scale: f64,
+    /// Payloads the plant picks up and releases (`[[loads]]`); the controller is not told.
+    pub payloads: Vec<vdc_dynamics::Payload>,
 }
 
 impl Scenario {
@@ -697,6 +712,47 @@ fn build(raw: ScenarioFile, path: &Path, base: &Path) -> Result<Scenario, Scenar
             }
         }
     }
+    let mut payloads = Vec::with_capacity(raw.loads.len());
+    for (i, load) in raw.loads.iter().enumerate() {
+        let key = |k: &str| format!("loads[{i}].{k}");
+        if model.frame_index(&load.link).is_err() {
+            return Err(check.error(
+                &key("link"),
+                format!("robot '{}' has no link named '{}'", model.name(), load.link),
+            ));
+        }
+        let mass = check.positive(&key("mass"), load.mass)?;
+        let centre = match &load.centre {
+            None => [0.0; 3],
+            Some(c) => {
+                let c = <[f64; 3]>::try_from(c.as_slice()).map_err(|_| {
+                    check.error(&key("centre"), format!("needs 3 numbers, got {}", c.len()))
+                })?;
+                for v in c {
+                    check.finite(&key("centre"), v)?;
+                }
+                c
+            }
+        };
+        let from = check.non_negative(&key("from"), load.from.unwrap_or(0.0))?;
+        let until = match load.until {
+            Some(v) => check.finite(&key("until"), v)?,
+            None => f64::INFINITY,
+        };
+        if until <= from {
+            return Err(check.error(
+                &key("until"),
+                format!("{until} s must come after from = {from} s"),
+            ));
+        }
+        payloads.push(vdc_dynamics::Payload {
+            link: load.link.clone(),
+            mass,
+            centre,
+            from,
+            until,
+        });
+    }
     let name = raw.name.unwrap_or_else(|| {
         path.file_stem()
             .map(|s| s.to_string_lossy().into_owned())
@@ -720,5 +776,6 @@ fn build(raw: ScenarioFile, path: &Path, base: &Path) -> Result<Scenario, Scenar
         rho_body_weights,
         armature_floors,
         gain_scale: derived.scale,
+        payloads,
     })
 }

@@ -87,6 +87,9 @@ fn run(path: &Path) -> (f64, String) {
         &scenario.initial_qd,
     )
     .unwrap();
+    for payload in &scenario.payloads {
+        plant.add_payload(payload.clone()).unwrap();
+    }
     let summary = simulate(
         &mut plant,
         &mut controller,
@@ -225,4 +228,36 @@ fn urdf_friction_is_the_default_joint_friction() {
         default.armature_floors
     );
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A payload picked up and released during the run (`[[loads]]`): the plant carries 1 kg in the hand
+/// from 1 s to 3 s (the controller is not told); the run stays bounded and tracks again after each
+/// switch, adaptive from half the parameters (measured: worst error over the last 2 s, which hold the
+/// release at 3 s, 1.38e-2 rad at panda_joint6; bound 5e-2), and a load on a link the robot lacks is an
+/// error naming the key.
+#[test]
+fn a_payload_picked_up_and_released() {
+    let robot = root().join("tests/data/urdf/panda.urdf");
+    let mut path = write_scenario(&robot, true, "payload");
+    let mut text = std::fs::read_to_string(&path).unwrap();
+    text.push_str("[[loads]]\nlink = \"panda_hand\"\nmass = 1.0\ncentre = [0.0, 0.0, 0.05]\nfrom = 1.0\nuntil = 3.0\n");
+    std::fs::write(&path, &text).unwrap();
+    let (worst, joint) = run(&path);
+    eprintln!(
+        "panda with a payload from 1 s to 3 s: worst tail error {worst:.3e} (joint '{joint}')"
+    );
+    assert!(worst < 5e-2, "tail error {worst:.3e} at joint '{joint}'");
+    let scenario = Scenario::load(&path).unwrap();
+    assert_eq!(scenario.payloads.len(), 1);
+    assert_eq!(scenario.payloads[0].until, 3.0);
+    text = text.replace("link = \"panda_hand\"", "link = \"no_such_link\"");
+    let _ = std::fs::remove_file(&path);
+    path.set_file_name("payload-bad.toml");
+    std::fs::write(&path, &text).unwrap();
+    let error = Scenario::load(&path).unwrap_err().to_string();
+    assert!(
+        error.contains("loads[0].link") && error.contains("no_such_link"),
+        "{error}"
+    );
+    let _ = std::fs::remove_file(&path);
 }

@@ -86,6 +86,9 @@ pub fn run(args: &SimulateArgs) -> Result<(), CliError> {
         &scenario.initial_q,
         &scenario.initial_qd,
     )?;
+    for payload in &scenario.payloads {
+        plant.add_payload(payload.clone())?;
+    }
     let folder = ResultsFolder::prepare(&args.out, args.force)?;
     let recorded = record_run(
         args,

@@ -51,6 +51,21 @@ use crate::forward_dynamics::forward_dynamics_implicit;
 use crate::inverse_dynamics::{DynamicsWorkspace, inverse_dynamics};
 use crate::robot::Robot;
 
+/// A payload held between two times: a point mass at a link.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Payload {
+    /// The link holding it (any link, fixed-joint children included).
+    pub link: String,
+    /// Its mass, kg.
+    pub mass: f64,
+    /// Its mass centre in the link's frame, m.
+    pub centre: [f64; 3],
+    /// Picked up at this time, s.
+    pub from: f64,
+    /// Released at this time, s (`f64::INFINITY`: held to the end).
+    pub until: f64,
+}
+
 /// Largest |q| (rad or m) or |q̇| (rad/s or m/s) a plant may reach before the run counts as diverged.
 pub const DIVERGENCE_LIMIT: f64 = 1e6;
 
@@ -70,6 +85,11 @@ pub struct Plant {
     environment: Environment,
     /// The RK4 step of the last [`Plant::advance`] (0 before the first): the `h` of the implicit friction.
     step: f64,
+    /// Payloads picked up and released during the run: the robot of each phase, by start time, and the
+    /// phase in force. The robot of the phase in force is `robot`; its slot holds a placeholder.
+    phases: Vec<(f64, Robot)>,
+    phase: usize,
+    payloads: Vec<Payload>,
     /// The last [`Plant::accelerations`] at the current state: `(valid, tau, qdd)`. The first RK4 stage
     /// of the next [`Plant::advance`] under the same torque reuses it (the certificate asks for exactly
     /// that forward dynamics every control period).
@@ -177,6 +197,9 @@ impl Plant {
             scratch: zeros(),
             last: (false, zeros(), zeros()),
             step: 0.0,
+            phases: Vec::new(),
+            phase: 0,
+            payloads: Vec::new(),
             environment: Environment::new(&robot),
             robot,
         })
@@ -189,6 +212,88 @@ impl Plant {
         self.environment.loads.push(load);
         self.last.0 = false;
         Ok(())
+    }
+
+    /// Adds a payload the plant picks up at `payload.from` and releases at `payload.until`: while it is
+    /// held, its mass is part of the inertia of the body its link belongs to (weight and inertial forces
+    /// alike, and in [`Plant::cut_forces`]). It takes effect at the start of the first [`Plant::advance`]
+    /// at or after `from` (within one control period). The controller is not told: its model stays the
+    /// robot without the payload, and the feedback and adaptation absorb it.
+    pub fn add_payload(&mut self, payload: Payload) -> Result<(), DynamicsError> {
+        let base = if self.phases.is_empty() {
+            self.robot.clone()
+        } else {
+            self.phases[0].1.clone()
+        };
+        if !(payload.from.is_finite() && payload.from >= 0.0 && payload.until > payload.from) {
+            return Err(DynamicsError::InvalidParameter {
+                what: format!("payload at link '{}'", payload.link),
+                message: format!(
+                    "from {} s must be finite and non-negative and until {} s after it",
+                    payload.from, payload.until
+                ),
+            });
+        }
+        base.clone()
+            .with_payload(&payload.link, payload.mass, payload.centre)?;
+        self.payloads.push(payload);
+        // Phase boundaries: every from and until; each phase's robot carries the payloads held then.
+        let mut times: Vec<f64> = vec![0.0];
+        for p in &self.payloads {
+            times.extend(
+                [p.from, p.until]
+                    .into_iter()
+                    .filter(|t| t.is_finite() && *t > 0.0),
+            );
+        }
+        times.sort_by(f64::total_cmp);
+        times.dedup();
+        let mut phases = Vec::with_capacity(times.len());
+        for start in times {
+            let mut robot = base.clone();
+            for p in self
+                .payloads
+                .iter()
+                .filter(|p| p.from <= start && start < p.until)
+            {
+                robot = robot.with_payload(&p.link, p.mass, p.centre)?;
+            }
+            phases.push((start, robot));
+        }
+        // The phase in force now.
+        let now = phases
+            .iter()
+            .rposition(|(start, _)| *start <= self.time)
+            .unwrap_or(0);
+        self.robot = phases[now].1.clone();
+        self.phases = phases;
+        self.phase = now;
+        self.last.0 = false;
+        Ok(())
+    }
+
+    /// The payloads added with [`Plant::add_payload`].
+    pub fn payloads(&self) -> &[Payload] {
+        &self.payloads
+    }
+
+    /// Switches to the payload phase in force at the plant's time (no allocation: the robots swap).
+    fn update_phase(&mut self) {
+        let mut next = self.phase;
+        while next + 1 < self.phases.len() && self.phases[next + 1].0 <= self.time + 1e-12 {
+            next += 1;
+        }
+        if next != self.phase {
+            // The active robot goes back to its slot; the new one comes out of its.
+            std::mem::swap(&mut self.robot, &mut self.phases[next].1);
+            self.phases.swap(next, self.phase);
+            let (old, new) = (self.phase, next);
+            let start_old = self.phases[new].0;
+            self.phases[new].0 = self.phases[old].0;
+            self.phases[old].0 = start_old;
+            self.phase = next;
+            self.last.0 = false;
+        }
     }
 
     /// Removes every external load.
@@ -282,6 +387,9 @@ impl Plant {
     pub fn advance(&mut self, tau: &[f64], dt: f64, substeps: usize) -> Result<(), DynamicsError> {
         let substeps = substeps.max(1);
         let h = dt / substeps as f64;
+        if !self.phases.is_empty() {
+            self.update_phase();
+        }
         if h != self.step {
             self.step = h;
             self.last.0 = false;
@@ -571,5 +679,62 @@ mod tests {
             "{} vs {exact}",
             plant.qd()[0]
         );
+    }
+
+    /// A payload held from 2 ms to 4 ms: the plant's accelerations are the bare robot's before and
+    /// after, and those of the robot carrying it in between.
+    #[test]
+    fn a_payload_is_carried_between_its_times() {
+        let mut p = plant();
+        let bare = p.robot().clone();
+        let carrying = bare
+            .clone()
+            .with_payload("tool", 1.5, [0.02, 0.0, 0.0])
+            .unwrap();
+        p.add_payload(Payload {
+            link: "tool".to_string(),
+            mass: 1.5,
+            centre: [0.02, 0.0, 0.0],
+            from: 0.002,
+            until: 0.004,
+        })
+        .unwrap();
+        let tau = [0.5, -0.2];
+        let expected = |robot: &Robot, p: &Plant| {
+            let mut ws = DynamicsWorkspace::new(robot);
+            let mut qdd = [0.0; 2];
+            let (q, qd) = (p.q(), p.qd());
+            crate::forward_dynamics::forward_dynamics_implicit(
+                robot, &mut ws, q, qd, &tau, 5e-4, &mut qdd,
+            )
+            .unwrap();
+            qdd
+        };
+        let mut qdd = [0.0; 2];
+        for step in 0..6 {
+            // The phase in force switches at the start of each advance; after the advance from
+            // t = step ms, the plant is at t = step + 1 ms in the phase of t = step ms.
+            p.advance(&tau, 1e-3, 2).unwrap();
+            let now = if (2..4).contains(&step) {
+                &carrying
+            } else {
+                &bare
+            };
+            let truth = expected(now, &p);
+            p.accelerations(&tau, &mut qdd).unwrap();
+            assert_relative_eq!(qdd.as_slice(), truth.as_slice(), epsilon = 1e-9);
+            assert!(
+                (p.robot().inertias()[2].mass - now.inertias()[2].mass).abs() < 1e-15,
+                "step {step}"
+            );
+        }
+        let bad = Payload {
+            link: "tool".to_string(),
+            mass: 1.0,
+            centre: [0.0; 3],
+            from: 1.0,
+            until: 0.5,
+        };
+        assert!(p.add_payload(bad).is_err());
     }
 }

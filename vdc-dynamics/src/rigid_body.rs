@@ -58,6 +58,19 @@ impl RigidBodyInertia {
 
     /// `M_A` (6×6, constant, symmetric positive semi-definite).
     pub fn matrix(&self) -> Matrix6<f64> {
+        self.matrix_6x6()
+    }
+
+    /// Back to the inertial data it was made from: mass, mass centre and inertia about it.
+    pub fn inertial(&self) -> vdc_graph::Inertial {
+        vdc_graph::Inertial {
+            mass: self.mass,
+            com: self.com,
+            inertia: self.inertia_com,
+        }
+    }
+
+    fn matrix_6x6(&self) -> Matrix6<f64> {
         let mut m = Matrix6::zeros();
         let hx = skew(&self.first_moment);
         m.fixed_view_mut::<3, 3>(0, 0)

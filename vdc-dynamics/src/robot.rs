@@ -95,6 +95,36 @@ impl Robot {
         Ok(self)
     }
 
+    /// The robot carrying a point mass `mass` (kg) at `centre` (m, in link `link`'s frame), merged into
+    /// the inertia of the body that link belongs to: what a gripper holding a payload is.
+    pub fn with_payload(
+        mut self,
+        link: &str,
+        mass: f64,
+        centre: [f64; 3],
+    ) -> Result<Robot, DynamicsError> {
+        if !(mass.is_finite() && mass >= 0.0 && centre.iter().all(|c| c.is_finite())) {
+            return Err(DynamicsError::InvalidParameter {
+                what: format!("payload at link '{link}'"),
+                message: format!(
+                    "mass {mass} kg must be finite and non-negative, centre {centre:?} finite"
+                ),
+            });
+        }
+        let frame = &self.model.frames()[self.model.frame_index(link)?];
+        let body = frame.body;
+        let at = frame.placement.rotation * Vector3::from(centre) + frame.placement.translation;
+        let own = self.inertias[body].inertial();
+        let point = vdc_graph::Inertial {
+            mass,
+            com: at,
+            inertia: nalgebra::Matrix3::zeros(),
+        };
+        self.inertias[body] = RigidBodyInertia::new(&own.combined(&point));
+        self.inertia_matrices[body] = self.inertias[body].matrix();
+        Ok(self)
+    }
+
     /// The kinematic model.
     pub fn model(&self) -> &Model {
         &self.model
