@@ -230,12 +230,19 @@ impl Scenario {
                 file: file.clone(),
                 message: e.to_string(),
             })?;
-        let raw: ScenarioFile = toml::from_str(&text).map_err(|e| ScenarioError::Syntax {
+        Scenario::parse(&text, path)
+    }
+
+    /// Checks scenario text as if it were the file `path` (which names it in errors, and whose folder
+    /// paths in it are resolved from).
+    pub fn parse(text: &str, path: &Path) -> Result<Scenario, ScenarioError> {
+        let file = path.display().to_string();
+        let raw: ScenarioFile = toml::from_str(text).map_err(|e| ScenarioError::Syntax {
             file: file.clone(),
-            message: toml_message(&e, &text),
+            message: toml_message(&e, text),
         })?;
         let base = path.parent().unwrap_or(Path::new("."));
-        build(raw, path, base).map_err(|e| with_line(e, &text))
+        build(raw, path, base).map_err(|e| with_line(e, text))
     }
 }
 
@@ -292,7 +299,7 @@ fn key_line(text: &str, key: &str) -> Option<usize> {
 
 /// The TOML error on one line: where (line and the text of that line, which names the key), then what.
 fn toml_message(e: &toml::de::Error, text: &str) -> String {
-    let message = crate::error::one_line(e.message());
+    let message = vdc_graph::printable(&crate::error::one_line(e.message()), 200);
     match e.span() {
         Some(span) => {
             let start = span.start.min(text.len());
@@ -619,13 +626,28 @@ fn build(raw: ScenarioFile, path: &Path, base: &Path) -> Result<Scenario, Scenar
             None => None,
         };
         let start = desired.as_ref().map(|d| d.evaluate(0.0));
-        let q0 = match section.initial {
-            Some(v) => check.finite(&key("initial"), v)?,
-            None => start.map_or(0.0, |s| s.position),
+        // A start taken from the trajectory must be finite: `sqrt(t)` has no velocity at t = 0.
+        let from_start = |value: f64, what: &str, override_key: &str| {
+            if value.is_finite() {
+                Ok(value)
+            } else {
+                Err(check.error(
+                    &key("desired"),
+                    format!(
+                        "its {what} at t = 0 is {value}, not a finite number; give joints.{name}.{override_key} or a trajectory that is smooth at t = 0"
+                    ),
+                ))
+            }
         };
-        let qd0 = match section.initial_velocity {
-            Some(v) => check.finite(&key("initial_velocity"), v)?,
-            None => start.map_or(0.0, |s| s.velocity),
+        let q0 = match (section.initial, start) {
+            (Some(v), _) => check.finite(&key("initial"), v)?,
+            (None, Some(s)) => from_start(s.position, "position", "initial")?,
+            (None, None) => 0.0,
+        };
+        let qd0 = match (section.initial_velocity, start) {
+            (Some(v), _) => check.finite(&key("initial_velocity"), v)?,
+            (None, Some(s)) => from_start(s.velocity, "velocity", "initial_velocity")?,
+            (None, None) => 0.0,
         };
         initial_q.push(q0);
         initial_qd.push(qd0);

@@ -178,6 +178,10 @@ fn scenario_value_errors_name_the_line() {
             "bad_bounds",
             "line 6: adaptation: adaptation bounds: need 0 <= lower_fraction <= 1 <= upper_fraction (got lower 0.1, upper 0.5) so that the true parameters lie within the bounds",
         ),
+        (
+            "sqrt_start",
+            "line 7: joints.left_joint1.desired: its velocity at t = 0 is inf, not a finite number; give joints.left_joint1.initial_velocity or a trajectory that is smooth at t = 0",
+        ),
     ] {
         let file = format!("tests/data/hostile/scenario/{name}.toml");
         let out = vdc(&["simulate", &file, "--out", "unused"], b"");
@@ -370,4 +374,99 @@ fn a_symbolic_link_as_the_results_folder_is_refused() {
         );
     }
     assert!(names_in(&real).is_empty());
+}
+
+#[test]
+fn a_name_with_a_line_break_is_refused_in_one_line() {
+    let file = "tests/data/hostile/urdf/name_with_line_break.urdf";
+    assert_error(
+        &vdc(&["inspect", file], b""),
+        &format!(
+            "{file}: <link> at line 5: attribute 'name' = \"a\\u{{a}}b\" holds a control character (a line break, tab or other) or an entity, which a name may not"
+        ),
+    );
+}
+
+/// Resident memory of a process in kB, from `/proc/<pid>/status`.
+fn resident_kb(pid: u32) -> Option<u64> {
+    let status = std::fs::read_to_string(format!("/proc/{pid}/status")).ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmRSS:"))?;
+    line.split_whitespace().nth(1)?.parse().ok()
+}
+
+#[test]
+fn a_long_stream_runs_in_constant_memory() {
+    // 200 000 states (about 90 MB of input and 300 MB of output) through one `vdc dynamics`; the
+    // resident memory after 20 000 states and at the end must agree within 2 MB (measured: 6372 kB at both).
+    let mut child = Command::new(env!("CARGO_BIN_EXE_vdc"))
+        .args(["dynamics", DUAL_ARM])
+        .current_dir(root())
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("the vdc binary runs");
+    let pid = child.id();
+    if resident_kb(pid).is_none() {
+        let _ = child.kill();
+        return;
+    }
+    let mut input = child.stdin.take().expect("stdin is piped");
+    let mut output = child.stdout.take().expect("stdout is piped");
+    let reader = std::thread::spawn(move || {
+        let mut buffer = vec![0u8; 1 << 16];
+        let mut lines = 0usize;
+        loop {
+            match std::io::Read::read(&mut output, &mut buffer) {
+                Ok(0) | Err(_) => return lines,
+                Ok(n) => lines += buffer[..n].iter().filter(|&&b| b == b'\n').count(),
+            }
+        }
+    });
+    let joints = [
+        "left_joint1",
+        "left_joint2",
+        "left_joint3",
+        "right_joint1",
+        "right_joint2",
+        "right_joint3",
+    ];
+    let mut early = 0;
+    for k in 0..200_000u32 {
+        let value = |offset: u32| f64::from((k + offset) % 1000) / 500.0 - 1.0;
+        let map = |offset: u32| {
+            joints
+                .iter()
+                .enumerate()
+                .map(|(j, name)| format!("\"{name}\":{}", value(offset + j as u32)))
+                .collect::<Vec<_>>()
+                .join(",")
+        };
+        let line = format!(
+            "{{\"q\":{{{}}},\"qd\":{{{}}},\"qdd\":{{{}}}}}\n",
+            map(0),
+            map(7),
+            map(13)
+        );
+        input.write_all(line.as_bytes()).unwrap();
+        if k == 20_000 {
+            input.flush().unwrap();
+            std::thread::sleep(std::time::Duration::from_millis(200));
+            early = resident_kb(pid).unwrap_or(0);
+        }
+    }
+    input.flush().unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(200));
+    let late = resident_kb(pid).unwrap_or(0);
+    drop(input);
+    let lines = reader.join().unwrap();
+    let status = child.wait().unwrap();
+    assert!(status.success());
+    assert_eq!(lines, 200_000);
+    eprintln!("resident memory: {early} kB after 20 000 states, {late} kB after 200 000");
+    assert!(early > 0);
+    assert!(
+        late <= early + 2048,
+        "resident memory grew from {early} kB to {late} kB"
+    );
 }

@@ -81,9 +81,19 @@ pub fn run(args: &DynamicsArgs) -> Result<(), CliError> {
     let mut lines = open_lines(&args.input)?;
     let stdout = std::io::stdout();
     let mut out = BufWriter::with_capacity(1 << 16, stdout.lock());
-    let result = Evaluator::new(&robot).run(&mut lines, &mut out);
+    let result = run_lines(&robot, &mut lines, &mut out);
     let flushed = out.flush().map_err(CliError::Write);
     result.and(flushed)
+}
+
+/// Evaluates every state of `lines` on `robot`, writing one result line each to `out`, as `vdc dynamics`
+/// does; the first bad line stops it with an error naming the line.
+pub fn run_lines<R: BufRead>(
+    robot: &Robot,
+    lines: &mut LineReader<R>,
+    out: &mut impl Write,
+) -> Result<(), CliError> {
+    Evaluator::new(robot).run(lines, out)
 }
 
 /// The JSON Lines input `input` names: a file, or standard input for `-`, read one bounded line at a time
@@ -212,11 +222,13 @@ impl<'a> Evaluator<'a> {
             .iter()
             .find(|(k, _)| !matches!(k.as_str(), "q" | "qd" | "qdd" | "tau"))
         {
-            return Err(LineError::UnknownKey { key: key.clone() });
+            return Err(LineError::UnknownKey {
+                key: vdc_graph::printable(key, 80),
+            });
         }
         if let Some(key) = repeated_key(&object) {
             return Err(LineError::RepeatedKey {
-                key: key.to_string(),
+                key: vdc_graph::printable(key, 80),
             });
         }
         let get = |key: &str| object.iter().find(|(k, _)| k == key).map(|(_, v)| v);
@@ -367,7 +379,7 @@ fn fill_from_entries(
         let j = find_joint(model, name, |hint| LineError::UnknownJoint {
             key,
             robot: model.name().to_string(),
-            joint: name.clone(),
+            joint: vdc_graph::printable(name, 80),
             hint,
         })?;
         if seen[j] {

@@ -292,6 +292,24 @@ pub enum GraphError {
     },
 }
 
+/// Text from an input made fit for a one-line message: control characters (a raw ESC, a NUL, a line
+/// break) are written as escapes such as `\u{1b}`, and at most `max` characters are kept (then `...`).
+pub fn printable(text: &str, max: usize) -> String {
+    let mut out = String::new();
+    for (count, c) in text.chars().enumerate() {
+        if count == max {
+            out.push_str("...");
+            break;
+        }
+        if c.is_control() {
+            out.extend(c.escape_unicode());
+        } else {
+            out.push(c);
+        }
+    }
+    out
+}
+
 /// A finding that does not stop loading but that the user should know about.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Warning {

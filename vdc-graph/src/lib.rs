@@ -45,7 +45,7 @@ pub use description::{
     Inertial, JointDescription, JointDynamics, JointKind, JointLimits, LinkDescription,
     RobotDescription,
 };
-pub use error::{GraphError, Warning};
+pub use error::{GraphError, Warning, printable};
 pub use frame_kinematics::{
     JacobianFrame, KinematicsWorkspace, SplitMix64, random_configuration, random_configuration_into,
 };

@@ -81,7 +81,10 @@ pub fn parse_urdf(text: &str, source: &str) -> Result<RobotDescription, GraphErr
     let cleaned = precheck(text, source)?;
     let robot = urdf_rs::read_from_string(&cleaned).map_err(|e| GraphError::Xml {
         file: source.to_string(),
-        message: format!("not a valid URDF document: {}", one_line(&e.to_string())),
+        message: format!(
+            "not a valid URDF document: {}",
+            crate::error::printable(&one_line(&e.to_string()), 200)
+        ),
     })?;
     Ok(convert(robot, source))
 }
@@ -162,7 +165,7 @@ fn precheck(text: &str, source: &str) -> Result<String, GraphError> {
     let doc = roxmltree::Document::parse(text).map_err(|e| {
         xml_error(match e {
             roxmltree::Error::DtdDetected => "a <!DOCTYPE> (DTD) is not accepted in a URDF: its entities could expand without bound or read other files".to_string(),
-            e => format!("not well-formed XML: {e}"),
+            e => format!("not well-formed XML: {}", crate::error::printable(&e.to_string(), 200)),
         })
     })?;
     let root = doc.root_element();
@@ -171,6 +174,28 @@ fn precheck(text: &str, source: &str) -> Result<String, GraphError> {
             "the top element is <{}>, a URDF starts with <robot>",
             root.tag_name().name()
         )));
+    }
+    // Names reach every message: one with a line break or another control character is refused here,
+    // so that no later error spans two lines.
+    for node in root.descendants().filter(|n| n.is_element()) {
+        for attribute in node.attributes() {
+            // As written in the file: the XML parser turns a line break in a value into a space, the
+            // URDF reader does not.
+            let value = text
+                .get(attribute.range_value())
+                .unwrap_or(attribute.value());
+            let attribute = attribute.name();
+            if matches!(attribute, "name" | "link")
+                && value.chars().any(|c| c.is_control() || c == '&')
+            {
+                return Err(xml_error(format!(
+                    "<{}> at line {}: attribute '{attribute}' = \"{}\" holds a control character (a line break, tab or other) or an entity, which a name may not",
+                    node.tag_name().name(),
+                    doc.text_pos_at(node.range().start).row,
+                    crate::error::printable(value, 80)
+                )));
+            }
+        }
     }
     let mut textures_to_drop = Vec::new();
     for top in root.children().filter(|n| n.is_element()) {
@@ -257,7 +282,7 @@ fn precheck(text: &str, source: &str) -> Result<String, GraphError> {
                         file: source.to_string(),
                         element: format!("{owner} {}", element_path(&node, &top)),
                         attribute: attribute.to_string(),
-                        value: value.to_string(),
+                        value: crate::error::printable(value, 80),
                     });
                 }
                 let found = value.split_whitespace().count();
@@ -266,7 +291,7 @@ fn precheck(text: &str, source: &str) -> Result<String, GraphError> {
                         file: source.to_string(),
                         element: format!("{owner} {}", element_path(&node, &top)),
                         attribute: attribute.to_string(),
-                        value: value.to_string(),
+                        value: crate::error::printable(value, 80),
                         expected: count,
                         found,
                     });
