@@ -409,6 +409,7 @@ fn a_long_stream_runs_in_constant_memory() {
     let pid = child.id();
     if resident_kb(pid).is_none() {
         let _ = child.kill();
+        let _ = child.wait();
         return;
     }
     let mut input = child.stdin.take().expect("stdin is piped");

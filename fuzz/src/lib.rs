@@ -58,12 +58,12 @@ impl Rng {
     /// The generator of one case: a function of the seed and the case index only.
     pub fn for_case(seed: u64, case: u64) -> Rng {
         let mut rng = Rng(seed ^ 0x9E37_79B9_7F4A_7C15u64.wrapping_mul(case.wrapping_add(1)));
-        rng.next();
+        rng.bits();
         rng
     }
 
     /// The next 64 random bits.
-    pub fn next(&mut self) -> u64 {
+    pub fn bits(&mut self) -> u64 {
         self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
         let mut z = self.0;
         z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
@@ -73,12 +73,12 @@ impl Rng {
 
     /// A uniform integer in `0..n` (`n > 0`).
     pub fn below(&mut self, n: usize) -> usize {
-        (self.next() % n as u64) as usize
+        (self.bits() % n as u64) as usize
     }
 
     /// True with probability `p`.
     pub fn chance(&mut self, p: f64) -> bool {
-        (self.next() >> 11) as f64 / (1u64 << 53) as f64 <= p
+        (self.bits() >> 11) as f64 / (1u64 << 53) as f64 <= p
     }
 
     /// One element of a non-empty slice.
@@ -88,7 +88,7 @@ impl Rng {
 
     /// A uniform number in [-1, 1).
     pub fn unit(&mut self) -> f64 {
-        (self.next() >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+        (self.bits() >> 11) as f64 / (1u64 << 52) as f64 - 1.0
     }
 }
 
@@ -293,7 +293,7 @@ fn toml_value(rng: &mut Rng, sensible: f64) -> String {
                 "1e400".to_string()
             }
         }
-        4 => format!("{}", rng.next() as i64),
+        4 => format!("{}", rng.bits() as i64),
         _ => format!("{}", sensible * (1.0 + 0.5 * rng.unit())),
     }
 }
@@ -320,9 +320,11 @@ fn expression(rng: &mut Rng) -> String {
     let mut text = String::new();
     for k in 0..1 + rng.below(6) {
         if k > 0 {
-            text.push_str(*rng.pick(&[" + ", " - ", " * ", " / "]));
+            let operator = *rng.pick(&[" + ", " - ", " * ", " / "]);
+            text.push_str(operator);
         }
-        text.push_str(*rng.pick(&PIECES));
+        let piece = *rng.pick(&PIECES);
+        text.push_str(piece);
     }
     text
 }
@@ -518,7 +520,8 @@ pub fn mutate(rng: &mut Rng, text: &str) -> Vec<u8> {
     let mut bytes = text.as_bytes().to_vec();
     for _ in 0..1 + rng.below(4) {
         if bytes.is_empty() {
-            bytes.extend_from_slice(*rng.pick(&SPLICES));
+            let splice = *rng.pick(&SPLICES);
+            bytes.extend_from_slice(splice);
             continue;
         }
         let at = rng.below(bytes.len());
