@@ -180,7 +180,7 @@ fn scenario_value_errors_name_the_line() {
         ),
         (
             "sqrt_start",
-            "line 7: joints.left_joint1.desired: its velocity at t = 0 is inf, not a finite number; give joints.left_joint1.initial_velocity or a trajectory that is smooth at t = 0",
+            "line 7: joints.left_joint1.desired: the velocity of expression \"sqrt(t)\" is not finite at t = 0 s (it gives inf)",
         ),
     ] {
         let file = format!("tests/data/hostile/scenario/{name}.toml");
