@@ -106,13 +106,10 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
             s.nu_initial, s.nu_final, s.nu_max
         );
         println!(
-            "  largest one-step increase of nu_total: {:.3e} (relative to nu_initial)",
-            s.max_step_increase
+            "  largest one-step increase of nu_total: {:.3e}, all increases together {:.3e} (relative to the largest kinetic error energy, {:.3e} J)",
+            s.max_step_increase, s.cumulative_increase, s.max_kinetic_error_energy
         );
-        println!(
-            "  largest mismatch of a cut's power flow seen from its two sides: {:.3e} W",
-            s.max_cut_mismatch
-        );
+        println!("  {}", s.verdict());
     }
     Ok(())
 }

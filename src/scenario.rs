@@ -90,6 +90,7 @@ struct ControllerSection {
     parameterization: Option<String>,
     coulomb_smoothing: Option<f64>,
     viscous: Option<bool>,
+    gravity: Option<Vec<f64>>,
 }
 
 #[derive(Debug, Clone, Default, Deserialize)]
@@ -175,6 +176,11 @@ pub struct Scenario {
     pub robot_file: PathBuf,
     /// The true robot (plant): URDF inertias, scenario actuators and gravity.
     pub plant: Robot,
+    /// The gravity the controller compensates (`controller.gravity`, by default the scenario's
+    /// `gravity`), m/s².
+    pub controller_gravity: [f64; 3],
+    /// Things the scenario allows but the user should know (one line each, naming the key).
+    pub warnings: Vec<String>,
     /// Controller settings.
     pub controller: ControllerSettings,
     /// Desired trajectory of every joint, in model order.
@@ -198,6 +204,16 @@ pub struct Scenario {
 }
 
 impl Scenario {
+    /// The controller's model of the plant: the plant's inertias and actuators (the nominal values the
+    /// estimates and bounds follow from) with the controller's gravity.
+    pub fn controller_robot(&self) -> Robot {
+        // The gravity was checked finite at load time, which is all `with_gravity` asks.
+        self.plant
+            .clone()
+            .with_gravity(self.controller_gravity)
+            .unwrap_or_else(|_| self.plant.clone())
+    }
+
     /// Applies [`Scenario::rho_body_weights`] to a controller built from this scenario.
     pub fn apply_rho_weights(
         &self,
@@ -370,6 +386,15 @@ impl Checker<'_> {
         }
     }
 
+    fn vector3(&self, key: &str, values: &[f64]) -> Result<[f64; 3], ScenarioError> {
+        let v = <[f64; 3]>::try_from(values)
+            .map_err(|_| self.error(key, format!("needs 3 numbers, got {}", values.len())))?;
+        for x in v {
+            self.finite(key, x)?;
+        }
+        Ok(v)
+    }
+
     fn positive(&self, key: &str, value: f64) -> Result<f64, ScenarioError> {
         let value = self.finite(key, value)?;
         if value > 0.0 {
@@ -424,17 +449,15 @@ fn build(raw: ScenarioFile, path: &Path, base: &Path) -> Result<Scenario, Scenar
         Some(n) if (1..=1000).contains(&n) => n as usize,
         Some(n) => return Err(check.error("plant_substeps", format!("{n} must be in 1..=1000"))),
     };
-    let gravity = match raw.gravity {
+    let gravity = match &raw.gravity {
         None => vdc_dynamics::robot::EARTH_GRAVITY,
-        Some(g) => {
-            let g = <[f64; 3]>::try_from(g.as_slice())
-                .map_err(|_| check.error("gravity", format!("needs 3 numbers, got {}", g.len())))?;
-            for v in g {
-                check.finite("gravity", v)?;
-            }
-            g
-        }
+        Some(g) => check.vector3("gravity", g)?,
     };
+    let controller_gravity = match &raw.controller.gravity {
+        None => gravity,
+        Some(g) => check.vector3("controller.gravity", g)?,
+    };
+    let mut warnings = Vec::new();
     let robot_file = base.join(&raw.robot);
     let model = Model::from_urdf_file(&robot_file).map_err(|source| ScenarioError::Robot {
         file: file.clone(),
@@ -547,6 +570,12 @@ fn build(raw: ScenarioFile, path: &Path, base: &Path) -> Result<Scenario, Scenar
     bounds
         .validate()
         .map_err(|e| check.error("adaptation", e.to_string()))?;
+    if bounds.excludes_nominal() {
+        warnings.push(format!(
+            "{file}: adaptation: the bounds [{}, {}] × nominal leave out the nominal parameters, which this scenario's plant has: the stability theorem's assumption is broken and the certificate will say so",
+            bounds.lower_fraction, bounds.upper_fraction
+        ));
+    }
     let rho_body_weights = match &a.rho_body_weights {
         None => None,
         Some(w) => {
@@ -785,6 +814,8 @@ fn build(raw: ScenarioFile, path: &Path, base: &Path) -> Result<Scenario, Scenar
         name,
         robot_file,
         plant,
+        controller_gravity,
+        warnings,
         controller,
         trajectories,
         initial_q,

@@ -100,8 +100,10 @@ fn adaptation_absorbs_an_unknown_payload() {
         adapted < 0.1 * frozen,
         "adaptive {adapted} vs non-adaptive {frozen}"
     );
-    // The unknown load is a boundary term the certificate does not cover (ν_total may rise while it
-    // acts), but the certificate observed every control step of the 2.5 s at 1 kHz.
+    // The unknown payload is a boundary term: every subsystem's inequality holds with the environment's
+    // flow in its balance, and the telescoping sum closes on that flow.
+    assert!(stability.holds, "{}", stability.verdict());
+    assert!(stability.boundary_closed, "{stability:?}");
     assert_eq!(stability.steps, 2501, "{stability:?}");
 }
 

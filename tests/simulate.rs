@@ -7,6 +7,9 @@ use std::process::Command;
 
 use serde_json::Value;
 
+/// The paper scenario's worst certificate residual, measured.
+const MEASURED_PAPER_RESIDUAL: f64 = 2.52e-3;
+
 fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
 }
@@ -122,18 +125,46 @@ fn paper_scenario_meets_its_targets_and_writes_every_output() {
         assert!(stats["max_abs_torque"].as_f64().unwrap() > 0.0);
     }
     let stability = &s["stability"];
-    let increase = stability["max_step_increase"].as_f64().unwrap();
-    assert!(increase <= 1e-3, "max_step_increase {increase}");
+    assert_eq!(stability["holds"], true, "{stability}");
+    assert_eq!(stability["theta_in_bounds"], true);
+    assert!(stability["first_parameter_outside"].is_null());
+    // Measured on this scenario: worst residual 2.52e-3 (body right_link3) against a tolerance of
+    // 4.7e-3; all increases of ν_total together 1.24e-3 of the largest kinetic error energy.
+    let worst = stability["worst_residual"].as_f64().unwrap();
+    assert!(
+        worst < 3.0 * MEASURED_PAPER_RESIDUAL,
+        "worst_residual {worst}"
+    );
+    assert!(worst < stability["residual_tolerance"].as_f64().unwrap());
+    let cumulative = stability["cumulative_increase"].as_f64().unwrap();
+    assert!(
+        (0.0..3.7e-3).contains(&cumulative),
+        "cumulative_increase {cumulative}"
+    );
+    assert!(stability["nu_final"].as_f64().unwrap() < stability["nu_initial"].as_f64().unwrap());
+    let verdict = String::from_utf8_lossy(&run.stdout);
+    assert!(
+        verdict
+            .lines()
+            .last()
+            .unwrap()
+            .contains("certificate holds"),
+        "{verdict}"
+    );
     let nu = |key: &str| stability[key].as_f64().unwrap();
     assert!(nu("nu_final") < nu("nu_initial"));
     assert!(nu("nu_max") >= nu("nu_initial") && nu("nu_max") >= nu("nu_final"));
-    // The relative increase is the absolute one over ν(0) (documented in the certificate's report).
+    // The relative increases are the absolute ones over the largest kinetic error energy.
+    let energy = nu("max_kinetic_error_energy");
     assert!(
-        (nu("max_step_increase") * nu("nu_initial") - nu("max_step_increase_absolute")).abs()
-            <= 1e-12 * nu("nu_initial")
+        (nu("max_step_increase") * energy - nu("max_step_increase_absolute")).abs() <= 1e-12 * energy
+    );
+    assert!(
+        (nu("cumulative_increase") * energy - nu("cumulative_increase_absolute")).abs()
+            <= 1e-12 * energy
     );
     assert_eq!(stability["steps"], 20001);
-    assert!(nu("max_abs_power_flow") > 0.0);
+    assert!(nu("max_gross_power") > 0.0);
     assert_eq!(s["robot"], "dual_arm_3link");
     assert_eq!(s["adaptive"], true);
     assert_eq!(s["control_rate"], 1000.0);
@@ -323,7 +354,7 @@ fn bad_scenarios_name_the_key() {
             "controller.k_joint",
         ),
         (
-            "bounds_exclude_truth",
+            "initial_outside_bounds",
             Box::new(|s| s.replace("lower_fraction = 0.1", "lower_fraction = 1.5")),
             "adaptation",
         ),
@@ -331,6 +362,16 @@ fn bad_scenarios_name_the_key() {
             "gravity_of_two",
             Box::new(|s| s.replace("gravity = [0.0, 0.0, 0.0]", "gravity = [0.0, 0.0]")),
             "gravity",
+        ),
+        (
+            "controller_gravity_of_two",
+            Box::new(|s| {
+                s.replace(
+                    "parameterization = ",
+                    "gravity = [1.0, 2.0]\nparameterization = ",
+                )
+            }),
+            "controller.gravity",
         ),
         (
             "negative_rotor_inertia",
@@ -380,6 +421,77 @@ fn bad_scenarios_name_the_key() {
         );
         assert!(!stderr.contains("panicked"), "{name}: {stderr}");
     }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Runs a 2 s variant of the paper's scenario; returns (stderr, last line of stdout, summary).
+fn certify_variant(
+    dir: &Path,
+    name: &str,
+    edit: impl Fn(&str) -> String,
+) -> (String, String, Value) {
+    let path = broken(dir, name, |s| {
+        edit(&s.replace("duration = 20.0", "duration = 2.0"))
+    });
+    let out = dir.join(name);
+    let run = vdc(&[
+        "simulate",
+        path.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--no-plots",
+    ]);
+    let stderr = String::from_utf8_lossy(&run.stderr).to_string();
+    assert!(run.status.success(), "{name}: {stderr}");
+    let stdout = String::from_utf8_lossy(&run.stdout).to_string();
+    let last = stdout.lines().last().unwrap_or("").to_string();
+    (stderr, last, summary(&out)["stability"].clone())
+}
+
+#[test]
+fn the_certificate_verdict_names_what_breaks_the_theorem() {
+    let dir = scratch("verdict");
+    // Bounds that leave out the true parameters: accepted with a warning, and the certificate fails on
+    // the first parameter outside.
+    let (stderr, last, stability) = certify_variant(&dir, "narrow", |s| {
+        s.replace("upper_fraction = 10.0", "upper_fraction = 0.9")
+    });
+    assert_eq!(stderr.lines().count(), 1, "{stderr}");
+    assert!(
+        stderr.starts_with("warning: ") && stderr.contains("adaptation"),
+        "{stderr}"
+    );
+    assert!(last.contains("certificate fails"), "{last}");
+    assert!(last.contains("body left_link1: m"), "{last}");
+    assert_eq!(stability["holds"], false);
+    assert_eq!(stability["theta_in_bounds"], false);
+    assert_eq!(
+        stability["first_parameter_outside"]["name"],
+        "body left_link1: m"
+    );
+    // The controller told of a gravity in the robot's plane that the plant does not have.
+    let (stderr, last, stability) = certify_variant(&dir, "gravity", |s| {
+        s.replace(
+            "parameterization = ",
+            "gravity = [0.0, -9.81, 0.0]\nparameterization = ",
+        )
+    });
+    assert!(stderr.is_empty(), "{stderr}");
+    assert!(
+        last.contains("certificate fails at subsystem body "),
+        "{last}"
+    );
+    assert_eq!(stability["holds"], false);
+    assert_eq!(stability["theta_in_bounds"], true);
+    // The same scenario with the controller's gravity equal to the plant's holds.
+    let (_, last, stability) = certify_variant(&dir, "same_gravity", |s| {
+        s.replace(
+            "parameterization = ",
+            "gravity = [0.0, 0.0, 0.0]\nparameterization = ",
+        )
+    });
+    assert!(last.contains("certificate holds"), "{last}");
+    assert_eq!(stability["holds"], true);
     let _ = std::fs::remove_dir_all(&dir);
 }
 

@@ -49,9 +49,12 @@ pub fn run(args: &SimulateArgs) -> Result<(), CliError> {
     for w in model.warnings() {
         eprintln!("warning: {}", crate::error::one_line(&w.to_string()));
     }
+    for w in &scenario.warnings {
+        eprintln!("warning: {w}");
+    }
     let adaptive = scenario.controller.adaptive;
     let mut controller = VdcController::new(
-        scenario.plant.clone(),
+        scenario.controller_robot(),
         scenario.controller.clone(),
         std::mem::take(&mut scenario.trajectories),
     )?;
@@ -129,15 +132,18 @@ pub fn run(args: &SimulateArgs) -> Result<(), CliError> {
                 stats.max_abs_error_tail, joint.name
             )?;
         }
+        if !figures.is_empty() {
+            writeln!(out, "figures: {}", figures.join(", "))?;
+        }
+        // The verdict last: the one line a reader looks for.
         if let Some(s) = &summary.stability {
             writeln!(
                 out,
-                "stability: nu {:.6} -> {:.6}, max step increase {:.3e} (relative), cut mismatch {:.3e} W",
-                s.nu_initial, s.nu_final, s.max_step_increase, s.max_cut_mismatch
+                "stability: nu {:.6} -> {:.6} J; {}",
+                s.nu_initial,
+                s.nu_final,
+                s.verdict()
             )?;
-        }
-        if !figures.is_empty() {
-            writeln!(out, "figures: {}", figures.join(", "))?;
         }
         out.flush()
     };

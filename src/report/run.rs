@@ -468,16 +468,7 @@ pub fn summary_json(
         );
     }
     let stability = match &summary.stability {
-        Some(s) => json!({
-            "nu_initial": s.nu_initial,
-            "nu_final": s.nu_final,
-            "nu_max": s.nu_max,
-            "max_step_increase": s.max_step_increase,
-            "max_step_increase_absolute": s.max_step_increase_absolute,
-            "max_cut_mismatch": s.max_cut_mismatch,
-            "max_abs_power_flow": s.max_abs_power_flow,
-            "steps": s.steps,
-        }),
+        Some(s) => stability_json(s),
         None => Value::Null,
     };
     json!({
@@ -490,6 +481,46 @@ pub fn summary_json(
         "wall_time_s": wall_time_s,
         "joints": joints,
         "stability": stability,
+    })
+}
+
+/// The certificate's part of `summary.json`: the verdict first, then what it rests on.
+fn stability_json(s: &vdc_dynamics::StabilityReport) -> Value {
+    let outside = s
+        .first_parameter_outside
+        .as_ref()
+        .map(|p| json!({"name": p.name, "value": p.value, "lower": p.lower, "upper": p.upper}));
+    json!({
+        "holds": s.holds,
+        "verdict": s.verdict(),
+        "nu_initial": s.nu_initial,
+        "nu_final": s.nu_final,
+        "nu_max": s.nu_max,
+        "worst_subsystem": s.worst_subsystem,
+        "worst_residual": s.worst_residual,
+        "worst_residual_time": s.worst_residual_time,
+        "residual_tolerance": s.residual_tolerance,
+        "residual_tolerance_rule": format!(
+            "{} × max_bound_change (the largest change of a subsystem's bound over one control period of {} s, relative to max_gross_power)",
+            vdc_dynamics::power::RESIDUAL_TOLERANCE_FACTOR,
+            s.control_period
+        ),
+        "max_bound_change": s.max_bound_change,
+        "control_period": s.control_period,
+        "max_gross_power": s.max_gross_power,
+        "theta_in_bounds": s.theta_in_bounds,
+        "first_parameter_outside": outside,
+        "parameters_outside": s.parameters_outside,
+        "gains_positive": s.gains_positive,
+        "first_gain_not_positive": s.first_gain_not_positive,
+        "boundary_closed": s.boundary_closed,
+        "boundary_mismatch": s.boundary_mismatch,
+        "max_kinetic_error_energy": s.max_kinetic_error_energy,
+        "max_step_increase": s.max_step_increase,
+        "max_step_increase_absolute": s.max_step_increase_absolute,
+        "cumulative_increase": s.cumulative_increase,
+        "cumulative_increase_absolute": s.cumulative_increase_absolute,
+        "steps": s.steps,
     })
 }
 

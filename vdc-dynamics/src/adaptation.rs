@@ -2,8 +2,8 @@
 //! κ switches the update off when it would push the estimate out of `[lower, upper]`.
 //!
 //! In discrete time the update is `θ̂ ← clamp(θ̂ + Δt ρ s, lower, upper)`, which is the same rule: an
-//! estimate on a bound moves only back inside. Because every true parameter lies within its bounds, the
-//! key inequality `(θ - θ̂)(s - θ̂̇/ρ) ≤ 0` holds and the accompanying functions stay non-increasing.
+//! estimate on a bound moves only back inside. When every true parameter lies within its bounds (the
+//! stability certificate checks it), the key inequality `(θ - θ̂)(s - θ̂̇/ρ) ≤ 0` holds and the accompanying functions stay non-increasing.
 
 use crate::error::DynamicsError;
 
@@ -29,8 +29,12 @@ impl Default for BoundRule {
 }
 
 impl BoundRule {
-    /// Checks `0 ≤ lower ≤ initial ≤ upper` and `lower ≤ 1 ≤ upper` (the true value must be admissible;
-    /// `lower = 0` lets an estimate reach zero, never change sign).
+    /// Checks that the fractions are finite with `0 ≤ lower ≤ initial ≤ upper`. Bounds that exclude the
+    /// nominal value itself (`upper < 1` or `lower > 1`) are accepted — a real user sets bounds from
+    /// nominal values and never knows the truth — but break the stability theorem's assumption when the
+    /// nominal is the truth: [`BoundRule::excludes_nominal`] tells, and the stability certificate reports
+    /// the first true parameter outside its bounds. `lower = 0` lets an estimate reach zero, never change
+    /// sign.
     pub fn validate(&self) -> Result<(), DynamicsError> {
         let BoundRule {
             initial_fraction: i,
@@ -43,12 +47,12 @@ impl BoundRule {
                 message: format!("{i} is not finite"),
             });
         }
-        let ok = l.is_finite() && u.is_finite() && (0.0..=1.0).contains(&l) && u >= 1.0;
+        let ok = l.is_finite() && u.is_finite() && l >= 0.0 && l <= u;
         if !ok {
             return Err(DynamicsError::InvalidParameter {
                 what: "adaptation bounds".to_string(),
                 message: format!(
-                    "need 0 <= lower_fraction <= 1 <= upper_fraction (got lower {l}, upper {u}) so that the true parameters lie within the bounds"
+                    "need finite 0 <= lower_fraction <= upper_fraction (got lower {l}, upper {u})"
                 ),
             });
         }
@@ -59,6 +63,11 @@ impl BoundRule {
             });
         }
         Ok(())
+    }
+
+    /// True when the bounds leave out the nominal value (`upper_fraction < 1` or `lower_fraction > 1`).
+    pub fn excludes_nominal(&self) -> bool {
+        self.upper_fraction < 1.0 || self.lower_fraction > 1.0
     }
 
     /// `(initial, lower, upper)` for a parameter with nominal value `nominal`; `margin` is the absolute
@@ -148,7 +157,22 @@ mod tests {
             lower_fraction: 1.5,
             ..rule
         };
-        assert!(bad.validate().is_err());
+        let message = bad.validate().unwrap_err().to_string();
+        assert!(message.contains("initial_fraction"), "{message}");
+        let inverted = BoundRule {
+            lower_fraction: 2.0,
+            upper_fraction: 1.5,
+            initial_fraction: 1.7,
+        };
+        let message = inverted.validate().unwrap_err().to_string();
+        assert!(message.contains("lower 2, upper 1.5"), "{message}");
+        // Bounds that leave out the nominal value are accepted, and said to be.
+        let narrow = BoundRule {
+            upper_fraction: 0.9,
+            ..rule
+        };
+        assert!(narrow.validate().is_ok() && narrow.excludes_nominal());
+        assert!(!rule.excludes_nominal());
     }
 
     #[test]

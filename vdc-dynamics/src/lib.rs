@@ -32,7 +32,7 @@ pub use gains::{GainRule, LoopCheck, ModelGains, check_velocity_loop, derive_gai
 pub use inverse_dynamics::{DynamicsWorkspace, inverse_dynamics, mass_matrix};
 pub use named::{body_gain_from_bandwidth, trajectories_by_name};
 pub use plant::{Payload, Plant};
-pub use power::{StabilityMonitor, StabilityReport};
+pub use power::{ParameterOutside, PlantTruth, StabilityMonitor, StabilityReport};
 pub use robot::Robot;
 pub use simulation::{SimulationSettings, SimulationSummary, Simulator, StepRecord, simulate};
 pub use trajectory::{DesiredState, JointTrajectory};

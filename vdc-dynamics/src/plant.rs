@@ -49,6 +49,7 @@ use crate::error::DynamicsError;
 use crate::external::{ExternalLoad, ExternalWrenches, subtract_cut_forces};
 use crate::forward_dynamics::forward_dynamics_implicit;
 use crate::inverse_dynamics::{DynamicsWorkspace, inverse_dynamics};
+use crate::power::PlantTruth;
 use crate::robot::Robot;
 
 /// A payload held between two times: a point mass at a link.
@@ -485,13 +486,11 @@ impl Plant {
         Ok(())
     }
 
-    /// The true cut forces `^{B}F` (what each joint exerts on its body) and body velocities now, for the
-    /// accelerations `qdd` the plant has under the applied torque, with the true robot they belong to.
-    /// External loads are included. Unmeasurable on hardware; the stability certificate uses them.
-    pub fn cut_forces(
-        &mut self,
-        qdd: &[f64],
-    ) -> Result<(&Robot, &[SpatialVector], &[SpatialVector]), DynamicsError> {
+    /// The plant's truth now, for the accelerations `qdd` it has under the applied torque: the true cut
+    /// forces `^{B}F` (what each joint exerts on its body, from the true robot's inverse dynamics, external
+    /// loads included), the body velocities, the external wrenches, and the true robot they belong to.
+    /// Unmeasurable on hardware; the stability certificate uses them.
+    pub fn cut_forces(&mut self, qdd: &[f64]) -> Result<PlantTruth<'_>, DynamicsError> {
         inverse_dynamics(
             &self.robot,
             &mut self.ws,
@@ -501,7 +500,9 @@ impl Plant {
             &mut self.scratch,
         )?;
         let env = &mut self.environment;
-        if !env.loads.is_empty() {
+        let external: &[SpatialVector] = if env.loads.is_empty() {
+            &[]
+        } else {
             env.external
                 .set_loads(self.robot.model(), &self.q, &env.loads)?;
             subtract_cut_forces(
@@ -511,8 +512,16 @@ impl Plant {
                 &mut env.external,
                 &mut self.scratch,
             )?;
-        }
-        Ok((&self.robot, &self.ws.forces, &self.ws.velocities))
+            env.external.wrenches()
+        };
+        Ok(PlantTruth {
+            robot: &self.robot,
+            q: &self.q,
+            qd: &self.qd,
+            forces: &self.ws.forces,
+            velocities: &self.ws.velocities,
+            external,
+        })
     }
 }
 
@@ -609,7 +618,8 @@ mod tests {
         let mut qdd = [0.0; 2];
         p.accelerations(&tau, &mut qdd).unwrap();
         let qd = p.qd().to_vec();
-        let (robot, forces, _) = p.cut_forces(&qdd).unwrap();
+        let truth = p.cut_forces(&qdd).unwrap();
+        let (robot, forces) = (truth.robot, truth.forces);
         for j in 0..2 {
             let joint = &robot.model().joints()[j];
             let balance = joint.motion_subspace.dot(&forces[joint.child_body])

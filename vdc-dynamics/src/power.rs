@@ -1,171 +1,884 @@
-//! Virtual power flows, accompanying functions and the numerical stability certificate (theory note §5).
+//! The stability certificate: VDC's virtual-stability argument (theory note §5, the paper's §4) checked
+//! subsystem by subsystem along a simulated run, with the plant's true parameters and true cut forces.
 //!
-//! Along a simulated run, with the plant's true parameters and true cut forces, every control step gives:
-//! the virtual power flow `p = (V_r - V)ᵀ(F_r - F)` at every cut, evaluated from both sides; each
-//! subsystem's non-negative accompanying function (`½ eᵀ M e + Σ (θ - θ̂)²/(2ρ)` for a body,
-//! `½ I_m e_q² + Σ (θ_a - θ̂_a)²/(2ρ_a)` for a joint); and their sum `ν_total`, which the theorem says does
-//! not increase.
+//! Every rigid body and every joint is a subsystem `i` with a non-negative accompanying function
+//! `ν_i` (`½ eᵀ M e + Σ (θ - θ̂)²/(2ρ)` for a body, `e = V_r - V`; `½ I_m e_q² + Σ (θ_a - θ̂_a)²/(2ρ_a)` for
+//! a joint, `e_q = q̇_r - q̇`). The theorem's per-subsystem claim is
+//!
+//! ```text
+//!   ν̇_i ≤ w_i = -yᵢᵀ Qᵢ yᵢ + Σ p(driven cuts) - Σ p(driving cuts),   p = (V_r - V)ᵀ (F_r - F),
+//! ```
+//!
+//! with `F` the plant's *true* cut forces (its own inverse dynamics at its actual accelerations) and `F_r`
+//! the controller's required ones. Over each control period `[t_k, t_{k+1}]` the monitor forms the
+//! residual `r_i = ν_i(t_{k+1}) - ν_i(t_k) - ½Δt (w_i(t_k) + w_i(t_{k+1}))` (trapezoidal integral of the
+//! bound; positive = violated). For the continuous-time law the residual is ≤ 0; the sampled controller
+//! holds its torque over the period, which adds `O(Δt²)` per period, so the residual *rate* `r_i / Δt` is
+//! `O(Δt)`. It is reported relative to the largest gross virtual power of the run (the sum over all
+//! subsystems of `yᵀQy + Σ|p|`), a dimensionless number comparable across robots, and judged against
+//! [`residual_tolerance`]: a multiple of the integral's resolution, the largest change of a bound over
+//! one period, which is `Δt · max|ẇ|` and so proportional to the control period.
+//!
+//! Besides the residuals: the telescoping sum of all flows against the boundary terms (fixed base: 0;
+//! free tips: 0; a load: its flow), the theorem's assumptions (every true parameter inside its
+//! adaptation bounds, every gain positive), and `ν_total = Σ ν_i` with its largest one-period increase and
+//! the sum of all its increases, both relative to the largest kinetic error energy seen.
 
 use vdc_graph::spatial::SpatialVector;
 
 use crate::controller::{Parameterization, VdcController};
+use crate::external::ExternalWrenches;
 use crate::robot::Robot;
 
+/// Names of Zhu's 13 body parameters, in the controller's order (theory note §2.2).
+pub const ZHU_PARAMETER_NAMES: [&str; 13] = [
+    "m",
+    "m*rx",
+    "m*ry",
+    "m*rz",
+    "m*rx^2",
+    "m*ry^2",
+    "m*rz^2",
+    "m*rx*ry-Ixy",
+    "m*rx*rz-Ixz",
+    "m*ry*rz-Iyz",
+    "Ixx",
+    "Iyy",
+    "Izz",
+];
+
+/// Names of the 10 physical body parameters, in the controller's order (inertia about the body origin).
+pub const PHYSICAL_PARAMETER_NAMES: [&str; 10] = [
+    "m", "m*cx", "m*cy", "m*cz", "Ixx_O", "Iyy_O", "Izz_O", "Ixy_O", "Ixz_O", "Iyz_O",
+];
+
+/// Names of a joint's actuator parameters, in the controller's order.
+pub const ACTUATOR_PARAMETER_NAMES: [&str; 3] = ["rotor_inertia", "coulomb", "viscous"];
+
+/// The residual tolerance as a multiple of the trapezoid rule's resolution (see [`residual_tolerance`]).
+///
+/// Measured, worst residual over resolution on runs that meet the theorem's assumptions: 1.6 on the
+/// paper's dual arm, 0.6 on the quad-arm torso under gravity, 1.0 on a branching tree with a prismatic
+/// joint (at 1 kHz and 4 kHz alike). Runs that break them stay far above: 6 (true parameters outside
+/// the bounds), 17 to 50 (a light link believed, the controller's gravity ≠ the plant's), 35 (cut
+/// forces ×1000).
+pub const RESIDUAL_TOLERANCE_FACTOR: f64 = 3.0;
+
+/// Relative closure of the telescoping sum of the flows accepted as round-off (measured 1e-16).
+pub const BOUNDARY_TOLERANCE: f64 = 1e-12;
+
+/// The tolerance on the relative worst residual:
+/// `RESIDUAL_TOLERANCE_FACTOR · max_{i,k} |w_i(t_{k+1}) - w_i(t_k)| / max gross power`.
+///
+/// Why: the trapezoidal integral of a subsystem's bound `w_i` over one period cannot be trusted closer
+/// than the change of `w_i` over that period — the zero-order hold makes `w_i` jump at every control
+/// step, and the jump is of that size. The resolution is `Δt · max|ẇ_i|`, so the tolerance is
+/// proportional to the control period and shrinks with it, like the residual of a correct sampled
+/// loop; a run that breaks the assumptions has a residual that does not shrink. `max_bound_change` is
+/// the largest one-period change relative to the gross power, as [`StabilityReport::max_bound_change`].
+pub fn residual_tolerance(max_bound_change: f64) -> f64 {
+    RESIDUAL_TOLERANCE_FACTOR * max_bound_change
+}
+
+/// A true parameter outside the controller's adaptation bounds.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ParameterOutside {
+    /// `body <link>: <parameter>` or `joint <joint>: <parameter>`.
+    pub name: String,
+    /// The plant's true value.
+    pub value: f64,
+    /// The controller's lower bound.
+    pub lower: f64,
+    /// The controller's upper bound.
+    pub upper: f64,
+}
+
 /// What the certificate reports.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct StabilityReport {
-    /// `ν_total` at the first control step.
+    /// Every subsystem within the residual tolerance, every true parameter within its bounds, every gain
+    /// positive, and the telescoping sum closed.
+    pub holds: bool,
+    /// `ν_total` at the first control step (J).
     pub nu_initial: f64,
-    /// `ν_total` at the last control step.
+    /// `ν_total` at the last control step (J).
     pub nu_final: f64,
-    /// Largest `ν_total` seen.
+    /// Largest `ν_total` seen (J).
     pub nu_max: f64,
-    /// Largest increase of `ν_total` over one control period, relative to `nu_initial` (negative when
-    /// `ν_total` decreased at every step). When `nu_initial` is 0 — a non-adaptive run that starts on its
-    /// trajectory — the increase is taken relative to `nu_max` instead, the only scale the run has.
+    /// The subsystem with the largest residual: `body <link>` or `joint <joint>` (empty before two steps).
+    pub worst_subsystem: String,
+    /// Its residual rate `r / Δt` relative to [`StabilityReport::max_gross_power`] (dimensionless,
+    /// positive = the inequality violated).
+    pub worst_residual: f64,
+    /// Start of the control period where it occurred (s).
+    pub worst_residual_time: f64,
+    /// The tolerance the worst residual is judged against, [`residual_tolerance`] of
+    /// [`StabilityReport::max_bound_change`].
+    pub residual_tolerance: f64,
+    /// The resolution of the per-period integral: the largest change of a subsystem's bound `w_i` over
+    /// one control period, relative to `max_gross_power` (`Δt · max|ẇ_i| / max gross power`).
+    pub max_bound_change: f64,
+    /// The control period (s).
+    pub control_period: f64,
+    /// Largest gross virtual power of the run, `Σ_i (yᵀQy + Σ |p|)` (W): the residuals' scale.
+    pub max_gross_power: f64,
+    /// Every true parameter lies within its adaptation bounds.
+    pub theta_in_bounds: bool,
+    /// The first true parameter outside its bounds, in the controller's parameter order.
+    pub first_parameter_outside: Option<ParameterOutside>,
+    /// Number of true parameters outside their bounds.
+    pub parameters_outside: usize,
+    /// Every gain λ, k_a and K entry is positive.
+    pub gains_positive: bool,
+    /// The first gain that is not, `joint <name>: <gain>`.
+    pub first_gain_not_positive: Option<String>,
+    /// Largest |telescoping sum of all flows − boundary terms| relative to `max_gross_power`.
+    pub boundary_mismatch: f64,
+    /// `boundary_mismatch` within [`BOUNDARY_TOLERANCE`].
+    pub boundary_closed: bool,
+    /// Largest kinetic error energy seen, `Σ ½ eᵀ M e + Σ ½ I_m e_q²` (J).
+    pub max_kinetic_error_energy: f64,
+    /// Largest increase of `ν_total` over one control period relative to `max_kinetic_error_energy`
+    /// (negative when `ν_total` fell at every step).
     pub max_step_increase: f64,
-    /// The same increase in absolute terms (J).
+    /// The same increase in J.
     pub max_step_increase_absolute: f64,
-    /// Largest difference between the two sides' evaluation of a cut's virtual power flow (W).
-    pub max_cut_mismatch: f64,
-    /// Largest magnitude of a virtual power flow seen (W), for scale.
-    pub max_abs_power_flow: f64,
+    /// Sum of every positive increase of `ν_total` over the run relative to `max_kinetic_error_energy`.
+    pub cumulative_increase: f64,
+    /// The same sum in J.
+    pub cumulative_increase_absolute: f64,
     /// Number of control steps observed.
     pub steps: usize,
+}
+
+impl StabilityReport {
+    /// One line: `certificate holds (…)` or `certificate fails …` naming what failed.
+    pub fn verdict(&self) -> String {
+        if self.holds {
+            return format!(
+                "certificate holds: worst residual {:.2e} ({}, t = {:.3} s) within {:.2e}, theta in bounds, telescoping sum closed",
+                self.worst_residual,
+                self.worst_subsystem,
+                self.worst_residual_time,
+                self.residual_tolerance
+            );
+        }
+        let mut reasons = Vec::new();
+        if self.worst_residual > self.residual_tolerance {
+            reasons.push(format!(
+                "at subsystem {}, t = {:.3} s (residual {:.2e} > tolerance {:.2e})",
+                self.worst_subsystem,
+                self.worst_residual_time,
+                self.worst_residual,
+                self.residual_tolerance
+            ));
+        }
+        if let Some(p) = &self.first_parameter_outside {
+            reasons.push(format!(
+                "true parameter {} = {:.4e} outside its bounds [{:.4e}, {:.4e}] ({} outside in all)",
+                p.name, p.value, p.lower, p.upper, self.parameters_outside
+            ));
+        }
+        if let Some(g) = &self.first_gain_not_positive {
+            reasons.push(format!("gain {g} is not positive"));
+        }
+        if !self.boundary_closed {
+            reasons.push(format!(
+                "telescoping sum of the flows misses the boundary terms by {:.2e}",
+                self.boundary_mismatch
+            ));
+        }
+        let joined = reasons.join("; ");
+        if joined.starts_with("at subsystem") {
+            format!("certificate fails {joined}")
+        } else {
+            format!("certificate fails: {joined}")
+        }
+    }
+}
+
+/// The subsystems' balance at one control step.
+#[derive(Debug, Clone)]
+struct Balance {
+    /// `ν_i` per subsystem: bodies 1.. first (index b - 1), then joints (index bodies + j).
+    nu: Vec<f64>,
+    /// `w_i = -yᵀQy + Σ p_driven - Σ p_driving` per subsystem (W).
+    bound: Vec<f64>,
+    /// Gross power `yᵀQy + Σ |p|` summed over the subsystems (W).
+    gross: f64,
+    /// Telescoping sum of every subsystem's `Σ p_driven - Σ p_driving` minus the boundary terms (W).
+    closure: f64,
+    /// Kinetic error energy (J).
+    kinetic: f64,
+    /// Time (s).
+    time: f64,
+}
+
+impl Balance {
+    fn new(subsystems: usize) -> Balance {
+        Balance {
+            nu: vec![0.0; subsystems],
+            bound: vec![0.0; subsystems],
+            gross: 0.0,
+            closure: 0.0,
+            kinetic: 0.0,
+            time: 0.0,
+        }
+    }
+
+    fn total(&self) -> f64 {
+        self.nu.iter().sum()
+    }
+}
+
+/// The plant's truth at one control step, as the certificate needs it.
+#[derive(Debug, Clone, Copy)]
+pub struct PlantTruth<'a> {
+    /// The true robot (parameters, actuators, gravity).
+    pub robot: &'a Robot,
+    /// Measured joint positions.
+    pub q: &'a [f64],
+    /// Measured joint velocities.
+    pub qd: &'a [f64],
+    /// True cut force `^{B}F` at each body's driven cut (what its joint exerts on it), by body index.
+    pub forces: &'a [SpatialVector],
+    /// True body velocities `V`, by body index.
+    pub velocities: &'a [SpatialVector],
+    /// External wrenches acting on each body (environment on robot, body frame), by body index; empty
+    /// when none act.
+    pub external: &'a [SpatialVector],
 }
 
 /// Accumulates the certificate along a run.
 #[derive(Debug, Clone)]
 pub struct StabilityMonitor {
     true_parameters: Vec<f64>,
-    nu_initial: Option<f64>,
-    nu_previous: f64,
+    /// Subsystem index of every parameter.
+    owner: Vec<usize>,
+    bodies: usize,
+    names: Vec<String>,
+    outside: Vec<ParameterOutside>,
+    first_gain_not_positive: Option<String>,
+    known: ExternalWrenches,
+    previous: Balance,
+    current: Balance,
+    steps: usize,
+    nu_initial: f64,
     nu_max: f64,
     max_increase: f64,
-    max_mismatch: f64,
-    max_flow: f64,
-    steps: usize,
+    cumulative_increase: f64,
+    max_kinetic: f64,
+    max_gross: f64,
+    max_closure: f64,
+    worst_rate: f64,
+    worst_subsystem: Option<usize>,
+    worst_time: f64,
+    period: f64,
+    max_bound_change: f64,
 }
 
 impl StabilityMonitor {
     /// A monitor for `controller` acting on the plant `truth` (same model structure, true parameters).
+    /// Checks the theorem's assumptions at once: true parameters within the controller's bounds, gains
+    /// positive.
     pub fn new(controller: &VdcController, truth: &Robot) -> StabilityMonitor {
-        let mut true_parameters = Vec::with_capacity(controller.parameters().len());
-        for inertia in truth.inertias().iter().skip(1) {
-            match controller.settings().parameterization {
-                Parameterization::Zhu13 => {
-                    true_parameters.extend_from_slice(inertia.zhu_parameters().as_slice())
+        let model = truth.model();
+        let bodies = model.bodies().len() - 1;
+        let mut names: Vec<String> = model.bodies()[1..]
+            .iter()
+            .map(|b| format!("body {}", b.name))
+            .collect();
+        names.extend(model.joints().iter().map(|j| format!("joint {}", j.name)));
+        let (true_parameters, owner, labels) = true_parameters(controller, truth);
+        let estimates = controller.parameters();
+        let outside = true_parameters
+            .iter()
+            .enumerate()
+            .filter(|(k, v)| !(estimates.lower[*k]..=estimates.upper[*k]).contains(*v))
+            .map(|(k, v)| ParameterOutside {
+                name: format!("{}: {}", names[owner[k]], labels[k]),
+                value: *v,
+                lower: estimates.lower[k],
+                upper: estimates.upper[k],
+            })
+            .collect();
+        let first_gain_not_positive = model
+            .joints()
+            .iter()
+            .zip(&controller.settings().gains)
+            .find_map(|(joint, g)| {
+                let k_body = g.k_body.iter().position(|k| *k <= 0.0);
+                if g.lambda <= 0.0 {
+                    Some(format!("joint {}: lambda", joint.name))
+                } else if g.k_joint <= 0.0 {
+                    Some(format!("joint {}: k_joint", joint.name))
+                } else {
+                    k_body.map(|i| format!("joint {}: k_body[{i}]", joint.name))
                 }
-                Parameterization::Physical10 => {
-                    true_parameters.extend_from_slice(inertia.physical_parameters().as_slice())
-                }
-            }
-        }
-        for actuator in truth.actuators() {
-            true_parameters.push(actuator.rotor_inertia);
-            true_parameters.push(actuator.coulomb);
-            if controller.actuator_parameters_per_joint() == 3 {
-                true_parameters.push(actuator.viscous);
-            }
-        }
+            });
+        let subsystems = names.len();
         StabilityMonitor {
             true_parameters,
-            nu_initial: None,
-            nu_previous: 0.0,
+            owner,
+            bodies,
+            names,
+            outside,
+            first_gain_not_positive,
+            known: ExternalWrenches::new(model),
+            previous: Balance::new(subsystems),
+            current: Balance::new(subsystems),
+            steps: 0,
+            nu_initial: 0.0,
             nu_max: 0.0,
             max_increase: f64::NEG_INFINITY,
-            max_mismatch: 0.0,
-            max_flow: 0.0,
-            steps: 0,
+            cumulative_increase: 0.0,
+            max_kinetic: 0.0,
+            max_gross: 0.0,
+            max_closure: 0.0,
+            worst_rate: f64::NEG_INFINITY,
+            worst_subsystem: None,
+            worst_time: 0.0,
+            period: 0.0,
+            max_bound_change: 0.0,
         }
     }
 
-    /// Observes one control step: the controller's last snapshot, the plant's true cut forces and body
-    /// velocities at that instant, and the measured joint state.
-    pub fn observe(
-        &mut self,
-        controller: &VdcController,
-        truth: &Robot,
-        q: &[f64],
-        qd: &[f64],
-        true_forces: &[SpatialVector],
-        true_velocities: &[SpatialVector],
-    ) -> f64 {
-        let snap = controller.snapshot();
-        let model = truth.model();
-        let estimates = controller.parameters();
-        let mut nu = 0.0;
-        // Parameter-error terms of every subsystem (bodies and joints alike).
-        if controller.settings().adaptive {
-            for ((theta, hat), rho) in self
-                .true_parameters
-                .iter()
-                .zip(&estimates.estimate)
-                .zip(&estimates.rho)
-            {
-                if *rho > 0.0 {
-                    nu += (theta - hat).powi(2) / (2.0 * rho);
-                }
-            }
-        }
-        for (j, joint) in model.joints().iter().enumerate() {
-            let b = joint.child_body;
-            let e = snap.velocities_r[b] - true_velocities[b];
-            nu += 0.5 * e.dot(&truth.inertias()[b].momentum(&e));
-            let e_q = snap.qd_r[j] - qd[j];
-            nu += 0.5 * truth.actuators()[j].rotor_inertia * e_q * e_q;
+    /// Name of subsystem `index`: bodies first (`body <link>`, index `b - 1`), then joints
+    /// (`joint <name>`, index `bodies + j`).
+    pub fn subsystem_name(&self, index: usize) -> &str {
+        &self.names[index]
+    }
 
-            // Flows at B_j and at T_j, the latter from both sides.
-            let force_error = snap.forces_r[b] - true_forces[b];
-            let p_bottom = e.dot(&force_error);
-            let p_top_child = p_bottom - e_q * joint.motion_subspace.dot(&force_error);
-            let p = joint.parent_body;
-            let e_parent = snap.velocities_r[p] - true_velocities[p];
-            let e_top = joint.placement.velocity_to_child(&e_parent);
-            let force_error_top = model.compiled_joints()[j]
-                .motion_at(q[j])
-                .force_to_parent(&force_error);
-            let p_top_parent = e_top.dot(&force_error_top);
-            self.max_mismatch = self.max_mismatch.max((p_top_child - p_top_parent).abs());
-            self.max_flow = self.max_flow.max(p_bottom.abs()).max(p_top_parent.abs());
+    /// Observes one control step: the controller's last snapshot against the plant's truth at that
+    /// instant. Returns `ν_total`. Allocates nothing.
+    pub fn observe(&mut self, controller: &VdcController, truth: &PlantTruth<'_>) -> f64 {
+        std::mem::swap(&mut self.previous, &mut self.current);
+        self.balance(controller, truth);
+        let nu = self.current.total();
+        self.max_kinetic = self.max_kinetic.max(self.current.kinetic);
+        self.max_gross = self.max_gross.max(self.current.gross);
+        self.max_closure = self.max_closure.max(self.current.closure.abs());
+        if self.steps == 0 {
+            self.nu_initial = nu;
+            self.nu_max = nu;
+        } else {
+            let increase = nu - self.previous.total();
+            self.max_increase = self.max_increase.max(increase);
+            self.cumulative_increase += increase.max(0.0);
+            self.nu_max = self.nu_max.max(nu);
+            self.judge_period();
         }
-        match self.nu_initial {
-            None => {
-                self.nu_initial = Some(nu);
-                self.nu_max = nu;
-            }
-            Some(_) => {
-                self.max_increase = self.max_increase.max(nu - self.nu_previous);
-                self.nu_max = self.nu_max.max(nu);
-            }
-        }
-        self.nu_previous = nu;
         self.steps += 1;
         nu
     }
 
+    /// The residual of every subsystem over the period from the previous step to this one.
+    fn judge_period(&mut self) {
+        let (before, after) = (&self.previous, &self.current);
+        let dt = after.time - before.time;
+        if dt <= 0.0 {
+            return;
+        }
+        self.period = dt;
+        for i in 0..after.nu.len() {
+            // r_i = Δν_i - ∫ w_i dt (trapezoid); as a rate, r_i / Δt.
+            let rate = (after.nu[i] - before.nu[i]) / dt - 0.5 * (after.bound[i] + before.bound[i]);
+            self.max_bound_change = self
+                .max_bound_change
+                .max((after.bound[i] - before.bound[i]).abs());
+            if rate > self.worst_rate {
+                self.worst_rate = rate;
+                self.worst_subsystem = Some(i);
+                self.worst_time = before.time;
+            }
+        }
+    }
+
+    /// Every subsystem's `ν_i` and `w_i` at this step, with the telescoping sum's closure.
+    fn balance(&mut self, controller: &VdcController, truth: &PlantTruth<'_>) {
+        let snap = controller.snapshot();
+        let robot = truth.robot;
+        let model = robot.model();
+        let gains = &controller.settings().gains;
+        let bodies = self.bodies;
+        let b = &mut self.current;
+        b.nu.fill(0.0);
+        b.bound.fill(0.0);
+        b.gross = 0.0;
+        b.kinetic = 0.0;
+        b.time = snap.time;
+        // Parameter-error terms Σ (θ - θ̂)²/(2ρ), each in its subsystem; a frozen (ρ = 0) or non-adapted
+        // estimate has none, and its error acts as a disturbance the residual sees.
+        if controller.settings().adaptive {
+            let estimates = controller.parameters();
+            for (k, theta) in self.true_parameters.iter().enumerate() {
+                let rho = estimates.rho[k];
+                if rho > 0.0 {
+                    b.nu[self.owner[k]] += (theta - estimates.estimate[k]).powi(2) / (2.0 * rho);
+                }
+            }
+        }
+        // Boundary terms: the base's driving cuts (0 for a fixed base: V_r = V = 0 there) and the
+        // environment's cuts. A floating base would be one more subsystem, with its own ν and flows.
+        let mut boundary = 0.0;
+        let mut telescoped = 0.0;
+        for (j, joint) in model.joints().iter().enumerate() {
+            let (child, parent) = (joint.child_body, joint.parent_body);
+            let e = snap.velocities_r[child] - truth.velocities[child];
+            let force_error = snap.forces_r[child] - truth.forces[child];
+            let e_q = snap.qd_r[j] - truth.qd[j];
+            let k = &gains[j].k_body;
+            let dissipation_body: f64 = (0..6).map(|r| k[r] * e[r] * e[r]).sum();
+            let dissipation_joint = gains[j].k_joint * e_q * e_q;
+            // Flow at {B_j}: driven cut of the body, driving cut of the joint (the same frame for both).
+            let p_bottom = e.dot(&force_error);
+            // Flow at {T_j} from the joint's side, `(e_B - S e_q)ᵀ ΔF_B` (power invariance of U), and from
+            // the parent body's side, its own velocity error and the force carried to {T_j}.
+            let p_top_joint = p_bottom - e_q * joint.motion_subspace.dot(&force_error);
+            let e_parent = snap.velocities_r[parent] - truth.velocities[parent];
+            let p_top_parent = joint.placement.velocity_to_child(&e_parent).dot(
+                &model.compiled_joints()[j]
+                    .motion_at(truth.q[j])
+                    .force_to_parent(&force_error),
+            );
+            let body = child - 1;
+            let kinetic_body = 0.5 * e.dot(&robot.inertias()[child].momentum(&e));
+            b.nu[body] += kinetic_body;
+            b.bound[body] += -dissipation_body + p_bottom;
+            let rotor = 0.5 * robot.actuators()[j].rotor_inertia * e_q * e_q;
+            b.nu[bodies + j] += rotor;
+            b.bound[bodies + j] += -dissipation_joint + p_top_joint - p_bottom;
+            if parent == 0 {
+                boundary += p_top_parent;
+            } else {
+                b.bound[parent - 1] -= p_top_parent;
+            }
+            // Σ_sub (Σ p_driven - Σ p_driving): the body's p_B and the joint's -p_B cancel here, leaving
+            // the joint's p_T less the parent body's (an internal cut) or the base's boundary term.
+            telescoped += p_top_joint;
+            if parent != 0 {
+                telescoped -= p_top_parent;
+            }
+            b.kinetic += kinetic_body + rotor;
+            b.gross += dissipation_body
+                + dissipation_joint
+                + 2.0 * p_bottom.abs()
+                + p_top_joint.abs()
+                + p_top_parent.abs();
+        }
+        self.environment_flows(controller, truth, &mut boundary, &mut telescoped);
+        self.current.closure = telescoped - boundary;
+    }
+
     /// The certificate so far.
     pub fn report(&self) -> StabilityReport {
-        let nu_initial = self.nu_initial.unwrap_or(0.0);
+        let scale = |x: f64, by: f64| if by > 0.0 { x / by } else { 0.0 };
         let increase = if self.max_increase.is_finite() {
             self.max_increase
         } else {
             0.0
         };
-        let scale = if nu_initial > 0.0 {
-            nu_initial
-        } else {
-            self.nu_max.max(f64::MIN_POSITIVE)
+        let (worst_subsystem, worst_rate) = match self.worst_subsystem {
+            Some(i) => (self.names[i].clone(), self.worst_rate),
+            None => (String::new(), 0.0),
         };
+        let worst_residual = if self.max_gross > 0.0 {
+            worst_rate / self.max_gross
+        } else if worst_rate > 0.0 {
+            f64::INFINITY
+        } else {
+            0.0
+        };
+        let max_bound_change = scale(self.max_bound_change, self.max_gross);
+        let tolerance = residual_tolerance(max_bound_change);
+        let boundary_mismatch = scale(self.max_closure, self.max_gross);
+        let boundary_closed = boundary_mismatch <= BOUNDARY_TOLERANCE;
+        let theta_in_bounds = self.outside.is_empty();
+        let gains_positive = self.first_gain_not_positive.is_none();
         StabilityReport {
-            nu_initial,
-            nu_final: self.nu_previous,
+            holds: worst_residual <= tolerance
+                && theta_in_bounds
+                && gains_positive
+                && boundary_closed,
+            nu_initial: self.nu_initial,
+            nu_final: self.current.total(),
             nu_max: self.nu_max,
-            max_step_increase: increase / scale,
+            worst_subsystem,
+            worst_residual,
+            worst_residual_time: self.worst_time,
+            residual_tolerance: tolerance,
+            max_bound_change,
+            control_period: self.period,
+            max_gross_power: self.max_gross,
+            theta_in_bounds,
+            first_parameter_outside: self.outside.first().cloned(),
+            parameters_outside: self.outside.len(),
+            gains_positive,
+            first_gain_not_positive: self.first_gain_not_positive.clone(),
+            boundary_mismatch,
+            boundary_closed,
+            max_kinetic_error_energy: self.max_kinetic,
+            max_step_increase: scale(increase, self.max_kinetic),
             max_step_increase_absolute: increase,
-            max_cut_mismatch: self.max_mismatch,
-            max_abs_power_flow: self.max_flow,
+            cumulative_increase: scale(self.cumulative_increase, self.max_kinetic),
+            cumulative_increase_absolute: self.cumulative_increase,
             steps: self.steps,
         }
+    }
+}
+
+impl StabilityMonitor {
+    /// The environment as a subsystem at a cut of each loaded body: the flow `eᵀ(W - W_known)` there, with
+    /// `W` the true external wrench and `W_known` the one the controller is told about, is a driving cut of
+    /// the body and a boundary term of the whole.
+    fn environment_flows(
+        &mut self,
+        controller: &VdcController,
+        truth: &PlantTruth<'_>,
+        boundary: &mut f64,
+        telescoped: &mut f64,
+    ) {
+        let loads = controller.known_loads();
+        if truth.external.is_empty() && loads.is_empty() {
+            return;
+        }
+        let model = truth.robot.model();
+        let known = if loads.is_empty() {
+            None
+        } else {
+            self.known.set_loads(model, truth.q, loads).ok();
+            Some(self.known.wrenches())
+        };
+        let snap = controller.snapshot();
+        for body in 1..model.bodies().len() {
+            let true_wrench = truth
+                .external
+                .get(body)
+                .copied()
+                .unwrap_or_else(SpatialVector::zeros);
+            let known_wrench = known
+                .and_then(|w| w.get(body).copied())
+                .unwrap_or_else(SpatialVector::zeros);
+            let e = snap.velocities_r[body] - truth.velocities[body];
+            let p_environment = e.dot(&(true_wrench - known_wrench));
+            self.current.bound[body - 1] -= p_environment;
+            self.current.gross += p_environment.abs();
+            *telescoped -= p_environment;
+            *boundary -= p_environment;
+        }
+    }
+}
+
+/// The plant's true parameters in the controller's order, the subsystem owning each, and its label.
+fn true_parameters(
+    controller: &VdcController,
+    truth: &Robot,
+) -> (Vec<f64>, Vec<usize>, Vec<&'static str>) {
+    let bodies = truth.model().bodies().len() - 1;
+    let (mut values, mut owner, mut labels) = (Vec::new(), Vec::new(), Vec::new());
+    for (b, inertia) in truth.inertias().iter().enumerate().skip(1) {
+        let (theta, names): (Vec<f64>, &[&'static str]) =
+            match controller.settings().parameterization {
+                Parameterization::Zhu13 => (
+                    inertia.zhu_parameters().as_slice().to_vec(),
+                    &ZHU_PARAMETER_NAMES,
+                ),
+                Parameterization::Physical10 => (
+                    inertia.physical_parameters().as_slice().to_vec(),
+                    &PHYSICAL_PARAMETER_NAMES,
+                ),
+            };
+        owner.extend(std::iter::repeat_n(b - 1, theta.len()));
+        labels.extend_from_slice(names);
+        values.extend(theta);
+    }
+    let columns = controller.actuator_parameters_per_joint();
+    for (j, actuator) in truth.actuators().iter().enumerate() {
+        let all = [actuator.rotor_inertia, actuator.coulomb, actuator.viscous];
+        values.extend_from_slice(&all[..columns]);
+        owner.extend(std::iter::repeat_n(bodies + j, columns));
+        labels.extend_from_slice(&ACTUATOR_PARAMETER_NAMES[..columns]);
+    }
+    (values, owner, labels)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::actuator::Actuator;
+    use crate::controller::{ControllerSettings, JointGains};
+    use crate::external::ExternalLoad;
+    use crate::plant::Plant;
+    use crate::trajectory::{DesiredState, JointTrajectory};
+    use vdc_graph::{Inertial, JointSpec, RobotBuilder};
+
+    /// A moving, branching torso carrying a revolute arm on a general axis and a prismatic slide,
+    /// under gravity.
+    fn robot() -> Robot {
+        let model = RobotBuilder::new("tree")
+            .link("base")
+            .body(
+                "torso",
+                Inertial::solid_box(3.0, [0.0, 0.05, 0.1], [0.2, 0.3, 0.4]),
+            )
+            .body(
+                "arm",
+                Inertial::solid_box(1.0, [0.15, 0.0, 0.02], [0.3, 0.05, 0.05]),
+            )
+            .body(
+                "slide",
+                Inertial::solid_box(0.6, [0.0, 0.03, 0.0], [0.1, 0.1, 0.1]),
+            )
+            .revolute(
+                "waist",
+                "base",
+                "torso",
+                JointSpec::new().axis([0.0, 0.0, 1.0]),
+            )
+            .revolute(
+                "shoulder",
+                "torso",
+                "arm",
+                JointSpec::new().xyz([0.1, 0.0, 0.4]).axis([0.0, 0.6, 0.8]),
+            )
+            .prismatic(
+                "lift",
+                "torso",
+                "slide",
+                JointSpec::new()
+                    .xyz([-0.1, 0.0, 0.2])
+                    .axis([0.3, 0.0, 0.954]),
+            )
+            .frame("tool", "arm", JointSpec::new().xyz([0.3, 0.0, 0.0]))
+            .build()
+            .unwrap();
+        Robot::new(model)
+            .with_actuators(Actuator {
+                rotor_inertia: 0.1,
+                coulomb: 0.2,
+                viscous: 0.0,
+                coulomb_smoothing: 0.01,
+            })
+            .unwrap()
+    }
+
+    #[derive(Debug, Clone, Copy)]
+    struct Wave(f64);
+
+    impl JointTrajectory for Wave {
+        fn evaluate(&self, t: f64) -> DesiredState {
+            let (s, c) = (2.0 * t + self.0).sin_cos();
+            DesiredState {
+                position: 0.2 * s,
+                velocity: 0.4 * c,
+                acceleration: -0.8 * s,
+            }
+        }
+    }
+
+    fn settings(robot: &Robot) -> ControllerSettings {
+        let gains = JointGains {
+            lambda: 10.0,
+            k_joint: 5.0,
+            k_body: [20.0, 20.0, 20.0, 2.0, 2.0, 2.0],
+            rho_body: 2.0,
+            rho_joint: 2.0,
+        };
+        let mut settings = ControllerSettings::uniform(robot.dof(), gains);
+        settings.bounds.initial_fraction = 0.6;
+        settings.coulomb_smoothing = 0.01;
+        settings
+    }
+
+    /// What the test hands the certificate in place of the plant's truth at one step.
+    struct Corrupted<'a> {
+        forces: &'a mut [SpatialVector],
+        velocities: &'a mut [SpatialVector],
+        external: &'a mut Vec<SpatialVector>,
+        snapshot: &'a crate::controller::ControlSnapshot,
+    }
+
+    /// 1 s at 1 kHz of the closed loop, the certificate fed by `corrupt` from the plant's truth.
+    fn certify(
+        settings: ControllerSettings,
+        load: Option<ExternalLoad>,
+        corrupt: impl FnMut(Corrupted<'_>),
+    ) -> StabilityReport {
+        certify_at(1000.0, settings, load, corrupt)
+    }
+
+    /// 1 s at `rate` of the closed loop, the certificate fed by `corrupt` from the plant's truth.
+    fn certify_at(
+        rate: f64,
+        settings: ControllerSettings,
+        load: Option<ExternalLoad>,
+        mut corrupt: impl FnMut(Corrupted<'_>),
+    ) -> StabilityReport {
+        let truth = robot();
+        let trajectories: Vec<Box<dyn JointTrajectory>> = (0..truth.dof())
+            .map(|j| Box::new(Wave(j as f64)) as Box<dyn JointTrajectory>)
+            .collect();
+        let mut controller = VdcController::new(truth.clone(), settings, trajectories).unwrap();
+        let q0: Vec<f64> = (0..truth.dof())
+            .map(|j| Wave(j as f64).evaluate(0.0).position)
+            .collect();
+        let qd0: Vec<f64> = (0..truth.dof())
+            .map(|j| Wave(j as f64).evaluate(0.0).velocity)
+            .collect();
+        let mut plant = Plant::new(truth.clone(), &q0, &qd0).unwrap();
+        if let Some(load) = load {
+            plant.add_load(load).unwrap();
+        }
+        let mut monitor = StabilityMonitor::new(&controller, &truth);
+        let (mut tau, mut qdd) = (vec![0.0; truth.dof()], vec![0.0; truth.dof()]);
+        let dt = 1.0 / rate;
+        for k in 0..=(rate as usize) {
+            let (q, qd) = (plant.q().to_vec(), plant.qd().to_vec());
+            controller.step(k as f64 * dt, &q, &qd, &mut tau).unwrap();
+            plant.accelerations(&tau, &mut qdd).unwrap();
+            let t = plant.cut_forces(&qdd).unwrap();
+            let (mut forces, mut velocities) = (t.forces.to_vec(), t.velocities.to_vec());
+            let mut external = t.external.to_vec();
+            corrupt(Corrupted {
+                forces: &mut forces,
+                velocities: &mut velocities,
+                external: &mut external,
+                snapshot: controller.snapshot(),
+            });
+            let fed = PlantTruth {
+                robot: &truth,
+                q: &q,
+                qd: &qd,
+                forces: &forces,
+                velocities: &velocities,
+                external: &external,
+            };
+            monitor.observe(&controller, &fed);
+            plant.advance(&tau, dt, 2).unwrap();
+        }
+        let report = monitor.report();
+        eprintln!("{}\n{report:?}", report.verdict());
+        report
+    }
+
+    #[test]
+    fn the_residual_is_of_order_dt() {
+        let slow = certify_at(1000.0, settings(&robot()), None, |_| {});
+        let fast = certify_at(4000.0, settings(&robot()), None, |_| {});
+        assert!(slow.holds && fast.holds);
+        // Measured: 1.65e-2 at 1 kHz, 4.08e-3 at 4 kHz (4.05×); the resolution 1.69e-2 and 4.18e-3.
+        assert!(
+            slow.worst_residual > 3.0 * fast.worst_residual,
+            "{slow:?} {fast:?}"
+        );
+        assert!(slow.max_bound_change > 3.0 * fast.max_bound_change);
+        assert!(slow.worst_residual < 5e-2 && fast.worst_residual < 1.2e-2);
+    }
+
+    #[test]
+    fn holds_with_the_true_cut_forces() {
+        let r = certify(settings(&robot()), None, |_| {});
+        assert!(r.holds, "{}", r.verdict());
+        assert_eq!(r.steps, 1001);
+        assert!((r.control_period - 1e-3).abs() < 1e-15);
+        assert_eq!(r.residual_tolerance, 3.0 * r.max_bound_change);
+        assert!(r.max_gross_power > 0.0 && r.max_kinetic_error_energy > 0.0);
+        assert!(r.nu_final < r.nu_initial && r.nu_max >= r.nu_initial);
+    }
+
+    #[test]
+    fn fails_with_cut_forces_replaced_by_wrong_ones() {
+        // Every cut force ×1000 plus a constant: nothing like the plant's.
+        let r = certify(settings(&robot()), None, |c| {
+            for (i, f) in c.forces.iter_mut().enumerate() {
+                *f = *f * 1000.0 + SpatialVector::repeat(i as f64);
+            }
+        });
+        // Measured: 11.6 × the tolerance.
+        assert!(
+            !r.holds && r.worst_residual > 5.0 * r.residual_tolerance,
+            "{r:?}"
+        );
+        // The arm's cut force off by 30 % of its size, along the part of the arm's velocity error its
+        // joint cannot see: the arm's own inequality breaks, and no other (the joint's flows do not
+        // change; the torso's driving-cut flow changes the other way).
+        let arm = robot().model().joints()[1].child_body;
+        let axis = robot().model().joints()[1].motion_subspace;
+        let r = certify(settings(&robot()), None, |c| {
+            let e = c.snapshot.velocities_r[arm] - c.velocities[arm];
+            let unseen = e - axis * axis.dot(&e);
+            if unseen.norm() > 0.0 {
+                c.forces[arm] += unseen * (0.3 * c.forces[arm].norm() / unseen.norm());
+            }
+        });
+        assert!(!r.holds, "{r:?}");
+        assert_eq!(r.worst_subsystem, "body arm");
+        assert!(
+            r.verdict()
+                .contains("certificate fails at subsystem body arm, t = "),
+            "{}",
+            r.verdict()
+        );
+    }
+
+    #[test]
+    fn the_telescoping_sum_fails_when_the_two_sides_of_a_cut_disagree() {
+        // The slide's measured velocity off by a twist its joint cannot produce.
+        let slide = robot().model().joints()[2].child_body;
+        let r = certify(settings(&robot()), None, |c| {
+            c.velocities[slide][3] += 0.01;
+        });
+        assert!(!r.holds && !r.boundary_closed, "{r:?}");
+        assert!(r.verdict().contains("telescoping"), "{}", r.verdict());
+    }
+
+    #[test]
+    fn a_load_is_a_boundary_term_the_balance_must_include() {
+        let model = robot().model().clone();
+        let payload =
+            ExternalLoad::weight(&model, "tool", 0.5, [0.0; 3], [0.0, 0.0, -9.81]).unwrap();
+        let r = certify(settings(&robot()), Some(payload), |_| {});
+        assert!(r.holds, "{}", r.verdict());
+        // The certificate not shown the load's wrench: the arm's balance misses the environment's flow.
+        let r = certify(settings(&robot()), Some(payload), |c| c.external.clear());
+        assert!(!r.holds, "{r:?}");
+        assert_eq!(r.worst_subsystem, "body arm");
+    }
+
+    #[test]
+    fn assumptions_name_the_parameter_and_the_gain() {
+        let robot = robot();
+        let mut s = settings(&robot);
+        s.bounds.upper_fraction = 0.9;
+        s.gains[1].k_joint = 0.0;
+        s.gains[2].k_body[4] = 0.0;
+        let trajectories: Vec<Box<dyn JointTrajectory>> = (0..robot.dof())
+            .map(|j| Box::new(Wave(j as f64)) as Box<dyn JointTrajectory>)
+            .collect();
+        let controller = VdcController::new(robot.clone(), s.clone(), trajectories).unwrap();
+        let r = StabilityMonitor::new(&controller, &robot).report();
+        assert!(!r.holds && !r.theta_in_bounds && !r.gains_positive);
+        let outside = r.first_parameter_outside.clone().unwrap();
+        assert_eq!(outside.name, "body torso: m");
+        assert_eq!(outside.value, 3.0);
+        assert!((outside.lower - 0.3).abs() < 1e-15 && (outside.upper - 2.7).abs() < 1e-15);
+        assert_eq!(
+            r.first_gain_not_positive.as_deref(),
+            Some("joint shoulder: k_joint")
+        );
+        let verdict = r.verdict();
+        assert!(verdict.contains("body torso: m") && verdict.contains("joint shoulder: k_joint"));
+        s.gains[1].k_joint = 5.0;
+        s.bounds.upper_fraction = 10.0;
+        let trajectories: Vec<Box<dyn JointTrajectory>> = (0..robot.dof())
+            .map(|j| Box::new(Wave(j as f64)) as Box<dyn JointTrajectory>)
+            .collect();
+        let controller = VdcController::new(robot.clone(), s, trajectories).unwrap();
+        let r = StabilityMonitor::new(&controller, &robot).report();
+        assert!(r.theta_in_bounds && r.parameters_outside == 0);
+        assert_eq!(
+            r.first_gain_not_positive.as_deref(),
+            Some("joint lift: k_body[4]")
+        );
     }
 }

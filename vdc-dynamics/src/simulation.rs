@@ -241,15 +241,8 @@ impl<'a> Simulator<'a> {
         let nu_total = match self.monitor.as_mut() {
             Some(monitor) => {
                 self.plant.accelerations(&self.tau, &mut self.qdd)?;
-                let (truth, forces, velocities) = self.plant.cut_forces(&self.qdd)?;
-                Some(monitor.observe(
-                    self.controller,
-                    truth,
-                    &self.q,
-                    &self.qd,
-                    forces,
-                    velocities,
-                ))
+                let truth = self.plant.cut_forces(&self.qdd)?;
+                Some(monitor.observe(self.controller, &truth))
             }
             None => None,
         };

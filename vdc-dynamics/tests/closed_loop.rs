@@ -1,6 +1,7 @@
-//! Closed-loop checks on the paper's dual-arm robot: adaptive VDC tracks the paper's trajectories, the
-//! stability certificate's per-step increase shrinks with the square of the control period, non-adaptive
-//! VDC stays bounded, and bad measurements are errors that name the joint.
+//! Closed-loop checks on the paper's dual-arm robot: adaptive VDC tracks the paper's trajectories with the
+//! stability certificate holding (its O(Δt) residual and its failures are in `certificate.rs`), the
+//! certificate's per-step increase of ν_total shrinks with the square of the control period,
+//! non-adaptive VDC stays bounded, and bad measurements are errors that name the joint.
 
 use std::f64::consts::PI;
 
@@ -120,7 +121,7 @@ fn adaptive_vdc_tracks_the_paper_trajectories() {
     for stats in &summary.joints {
         assert!(stats.max_abs_error_tail < 1e-3, "{stats:?}");
     }
-    assert!(s.max_step_increase <= 1e-3, "{s:?}");
+    assert!(s.holds, "{}", s.verdict());
     assert!(s.nu_final < s.nu_initial);
 }
 
@@ -203,6 +204,6 @@ fn physical_parameterization_tracks_and_certifies_too() {
     for stats in &summary.joints {
         assert!(stats.max_abs_error_tail < 1e-3, "{stats:?}");
     }
-    assert!(s.max_step_increase <= 1e-3, "{s:?}");
+    assert!(s.holds, "{}", s.verdict());
     assert!(s.nu_final < s.nu_initial, "{s:?}");
 }
