@@ -176,7 +176,7 @@ fn scenario_value_errors_name_the_line() {
         ),
         (
             "bad_bounds",
-            "line 6: adaptation: adaptation bounds: need 0 <= lower_fraction <= 1 <= upper_fraction (got lower 0.1, upper 0.5) so that the true parameters lie within the bounds",
+            "line 6: adaptation: adaptation bounds: need finite 0 <= lower_fraction <= upper_fraction (got lower 0.5, upper 0.2)",
         ),
         (
             "sqrt_start",
