@@ -157,7 +157,8 @@ fn paper_scenario_meets_its_targets_and_writes_every_output() {
     // The relative increases are the absolute ones over the largest kinetic error energy.
     let energy = nu("max_kinetic_error_energy");
     assert!(
-        (nu("max_step_increase") * energy - nu("max_step_increase_absolute")).abs() <= 1e-12 * energy
+        (nu("max_step_increase") * energy - nu("max_step_increase_absolute")).abs()
+            <= 1e-12 * energy
     );
     assert!(
         (nu("cumulative_increase") * energy - nu("cumulative_increase_absolute")).abs()
