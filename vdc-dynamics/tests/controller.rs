@@ -18,8 +18,8 @@ use nalgebra::{Matrix3, Vector3};
 use vdc_dynamics::trajectory::ConstantTrajectory;
 use vdc_dynamics::{
     Actuator, BoundRule, ControllerSettings, DesiredState, DynamicsWorkspace, ExternalLoad,
-    ExternalWrenches, JointGains, JointTrajectory, Parameterization, Robot, StabilityMonitor,
-    VdcController, inverse_dynamics, inverse_dynamics_with_external,
+    ExternalWrenches, JointGains, JointTrajectory, Parameterization, PlantTruth, Robot,
+    StabilityMonitor, VdcController, inverse_dynamics, inverse_dynamics_with_external,
 };
 use vdc_graph::spatial::{SpatialVector, Transform, angular, linear};
 use vdc_graph::{Inertial, JointSpec, Model, RobotBuilder};
@@ -524,17 +524,26 @@ fn the_certificate_parameter_term_falls_as_the_torques_of_exact_and_estimated_mo
             let mut tau = vec![0.0; n];
             c.step(0.0, &q, &qd, &mut tau).unwrap();
             let mut monitor = StabilityMonitor::new(&c, &truth);
-            let before = monitor.observe(&c, &truth, &q, &qd, &zero_forces, &velocities);
+            let state = PlantTruth {
+                robot: &truth,
+                q: &q,
+                qd: &qd,
+                forces: &zero_forces,
+                velocities: &velocities,
+                external: &[],
+            };
+            let before = monitor.observe(&c, &state);
             c.step(dt, &q, &qd, &mut tau).unwrap();
-            let after = monitor.observe(&c, &truth, &q, &qd, &zero_forces, &velocities);
+            let after = monitor.observe(&c, &state);
             (after - before) / dt
         };
         let dt = 1e-6;
         let difference = 2.0 * quotient(dt) - quotient(2.0 * dt);
         let gap = (difference + rate).abs() / (1.0 + rate.abs());
-        // Measured: 1.1e-10 relative at most (rounding of ν over Δt = 1e-6).
+        // Measured: 4.4e-10 relative at most (rounding of ν, summed subsystem by subsystem, over
+        // Δt = 1e-6).
         assert!(
-            gap <= 3e-10,
+            gap <= 1.3e-9,
             "{parameterization:?}: dν/dt {difference} vs -(θ - θ̂)ᵀ s {}",
             -rate
         );
