@@ -24,10 +24,10 @@ use std::time::{Duration, Instant};
 
 use clap::Args;
 use serde_json::Value;
-use vdc_dynamics::trajectory::ExpressionTrajectory;
+use vdc_dynamics::trajectory::{DesiredState, ExpressionTrajectory};
 use vdc_dynamics::{
-    Actuator, ControllerSettings, DynamicsError, DynamicsWorkspace, JointGains, JointTrajectory,
-    Plant, Robot, SimulationSettings, VdcController, forward_dynamics, inverse_dynamics,
+    Actuator, ControllerSettings, DynamicsError, DynamicsWorkspace, JointTrajectory, Plant, Robot,
+    SimulationSettings, VdcController, forward_dynamics, inverse_dynamics,
 };
 use vdc_graph::{JointKind, Model};
 
@@ -201,6 +201,9 @@ pub struct Workload {
     substeps: usize,
     times: [f64; 3],
     states: Vec<State>,
+    desired: Vec<DesiredState>,
+    start_q: Vec<f64>,
+    start_qd: Vec<f64>,
     out: Vec<f64>,
 }
 
@@ -214,7 +217,11 @@ impl Workload {
         let fd_robot = robot
             .clone()
             .with_actuators(Actuator::with_armature(ARMATURE))?;
-        let settings = ControllerSettings::uniform(n, JointGains::default());
+        // The gains of the library's rule for this robot at the control rate, so that the simulated period
+        // stays stable on every robot (fixed gains tuned for one size diverge on long chains); the cost of a
+        // step does not depend on the gains' values.
+        let settings =
+            ControllerSettings::from_model(&fd_robot, &states[0].q, 1.0 / CONTROL_PERIOD)?;
         let adaptive =
             VdcController::new(fd_robot.clone(), settings.clone(), trajectories(&states, n))?;
         let fixed = VdcController::new(
@@ -240,6 +247,9 @@ impl Workload {
             substeps: SimulationSettings::default().plant_substeps,
             times: [0.0; 3],
             states,
+            desired: vec![DesiredState::default(); n],
+            start_q: vec![0.0; n],
+            start_qd: vec![0.0; n],
             out: vec![0.0; n],
         })
     }
@@ -290,10 +300,18 @@ impl Workload {
                 self.fixed.step(self.times[1], &s.q, &s.qd, &mut self.out)?
             }
             Operation::SimPeriod => {
-                // Restart from a random state each period, so that the measurement never depends on
-                // where a long closed-loop run would drift.
+                // Restart on the desired trajectory each period, so that the measurement never depends on
+                // where a long closed-loop run would drift. On it, not at a random state: a random state is
+                // up to a joint range away from the reference on every joint, and on a long chain the
+                // feedback that error commands whirls the light tip links past any physical speed, which
+                // the plant rightly reports as diverging. The cost of a period does not depend on the state.
                 self.times[2] += CONTROL_PERIOD;
-                self.plant.set_state(&s.q, &s.qd)?;
+                self.simulated.desired_at(self.times[2], &mut self.desired);
+                for (j, d) in self.desired.iter().enumerate() {
+                    self.start_q[j] = d.position;
+                    self.start_qd[j] = d.velocity;
+                }
+                self.plant.set_state(&self.start_q, &self.start_qd)?;
                 self.simulated.step(
                     self.times[2],
                     self.plant.q(),
@@ -524,7 +542,12 @@ mod tests {
         }
         let mut twin = VdcController::new(
             workload.fd_robot.clone(),
-            ControllerSettings::uniform(n, JointGains::default()),
+            ControllerSettings::from_model(
+                &workload.fd_robot,
+                &workload.states[0].q,
+                1.0 / CONTROL_PERIOD,
+            )
+            .unwrap(),
             trajectories(&workload.states, n),
         )
         .unwrap();
@@ -545,6 +568,32 @@ mod tests {
         let before = workload.plant.time();
         workload.run(Operation::SimPeriod, 0).unwrap();
         assert!((workload.plant.time() - before - CONTROL_PERIOD).abs() < 1e-15);
+    }
+
+    /// A chain of 600 links, where fixed gains and random joint rates made the simulated period diverge:
+    /// every operation runs on every state.
+    #[test]
+    fn long_chains_are_benchmarked() {
+        let mut urdf = String::from(
+            r#"<robot name="chain"><link name="l0"><inertial><mass value="1"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial></link>"#,
+        );
+        for i in 1..=600 {
+            let axis = if i % 2 == 1 { "0 0 1" } else { "0 1 0" };
+            urdf.push_str(&format!(
+                r#"<link name="l{i}"><inertial><origin xyz="0.05 0 0"/><mass value="0.5"/><inertia ixx="0.001" ixy="0" ixz="0" iyy="0.002" iyz="0" izz="0.002"/></inertial></link><joint name="j{i}" type="revolute"><parent link="l{p}"/><child link="l{i}"/><origin xyz="0.1 0 0"/><axis xyz="{axis}"/><limit lower="-3" upper="3" effort="100" velocity="10"/></joint>"#,
+                p = i - 1
+            ));
+        }
+        urdf.push_str("</robot>");
+        let model = Model::from_urdf_str(&urdf, "<chain>").unwrap();
+        let mut workload = Workload::new(model, 1).unwrap();
+        for k in 0..workload.states() {
+            for operation in Operation::ALL {
+                workload
+                    .run(operation, k)
+                    .unwrap_or_else(|e| panic!("{} on state {k}: {e}", operation.key()));
+            }
+        }
     }
 
     #[test]
