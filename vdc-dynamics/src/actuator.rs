@@ -18,6 +18,7 @@ pub struct Actuator {
     pub coulomb_smoothing: f64,
 }
 
+/// [`Actuator::ideal`]: no rotor inertia, no Coulomb or viscous friction, exact sign law (smoothing 0).
 impl Default for Actuator {
     fn default() -> Self {
         Self::ideal()

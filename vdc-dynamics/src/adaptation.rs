@@ -18,6 +18,7 @@ pub struct BoundRule {
     pub upper_fraction: f64,
 }
 
+/// Estimates start at the nominal values (`initial_fraction` 1) and stay within 0.1 to 10 times them.
 impl Default for BoundRule {
     fn default() -> Self {
         Self {

@@ -25,7 +25,7 @@ use crate::rigid_body::{
 use crate::robot::Robot;
 use crate::trajectory::{DesiredState, JointTrajectory};
 
-/// Which linear parameterization of each body's dynamics the controller adapts.
+/// Which linear parameterization of each body's dynamics the controller adapts. Default: [`Parameterization::Zhu13`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Parameterization {
     /// Zhu's 13 parameters per body (the VDC literature's choice).

@@ -54,7 +54,7 @@ use crate::forward_dynamics::forward_dynamics;
 use crate::inverse_dynamics::{DynamicsWorkspace, inverse_dynamics};
 use crate::robot::Robot;
 
-/// The axes in which an [`ExternalLoad`]'s components are given.
+/// The axes in which an [`ExternalLoad`]'s components are given. Default: [`WrenchFrame::Link`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum WrenchFrame {
     /// The link frame's own axes: the wrench turns with the link (a thruster, a tool reaction).

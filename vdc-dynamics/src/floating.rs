@@ -15,6 +15,8 @@ use crate::error::DynamicsError;
 use crate::robot::Robot;
 
 /// Pose and velocity of a floating base.
+///
+/// Default: the base at the world's origin, at rest.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct BaseState {
     /// `^{I}T_{B_0}`: the base frame in the world.

@@ -73,6 +73,8 @@ pub struct GainRule {
     pub loop_fraction: f64,
 }
 
+/// Joint and body bandwidths 20/s, λ at most 10/s (and at most a fiftieth of the control rate),
+/// adaptation bandwidth 60/s, and the velocity loop kept below a quarter of the control rate.
 impl Default for GainRule {
     fn default() -> Self {
         Self {

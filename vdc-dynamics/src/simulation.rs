@@ -21,6 +21,7 @@ pub struct SimulationSettings {
     pub certify: bool,
 }
 
+/// 10 s at a 1 kHz control rate, 2 RK4 steps of the plant per control period, certificate on.
 impl Default for SimulationSettings {
     fn default() -> Self {
         Self {
@@ -72,6 +73,8 @@ impl SimulationSettings {
 }
 
 /// Tracking statistics of one joint.
+///
+/// Default: every statistic 0 (a joint not yet observed).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct JointStatistics {
     /// Root mean square of `q_d - q` over the run (rad or m).

@@ -85,6 +85,7 @@ pub struct JointSpec {
     pub dynamics: Option<JointDynamics>,
 }
 
+/// Origin at the parent link's frame (identity placement), axis `z`, no limits, no `<dynamics>`.
 impl Default for JointSpec {
     fn default() -> Self {
         Self {

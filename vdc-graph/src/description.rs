@@ -112,6 +112,8 @@ pub struct JointLimits {
 /// A joint's friction as a URDF `<dynamics damping="…" friction="…"/>` gives it. Read with the model and
 /// kept on it; the dynamics use it only where asked (the simulations' default joint friction,
 /// `vdc dynamics --friction urdf`), since Pinocchio-style rigid-body dynamics has none.
+///
+/// Default: no damping, no friction.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct JointDynamics {
     /// Viscous damping `b` (N·m·s/rad, or N·s/m for a prismatic joint), non-negative.

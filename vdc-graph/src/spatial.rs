@@ -117,6 +117,7 @@ pub struct Transform {
     pub translation: Vector3<f64>,
 }
 
+/// The identity placement.
 impl Default for Transform {
     fn default() -> Self {
         Self::identity()

@@ -46,6 +46,8 @@ pub use spline::SampledTrajectory;
 ///
 /// Units follow the joint: radians for revolute joints, metres for prismatic ones,
 /// per second and per second squared for the derivatives.
+///
+/// Default: position, velocity and acceleration 0.
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
 pub struct DesiredState {
     /// Desired joint position `q_d(t)`.
@@ -199,6 +201,8 @@ pub enum TrajectoryError {
 /// assert_eq!(elbow.evaluate(3.0).position, 0.5);
 /// assert_eq!(elbow.evaluate(3.0).velocity, 0.0);
 /// ```
+///
+/// Default: held at 0.
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
 pub struct ConstantTrajectory(pub f64);
 
