@@ -439,3 +439,37 @@ fn dynamics_accepts_arrays_in_model_order() {
         "{stderr}"
     );
 }
+
+/// `vdc dynamics --friction urdf` adds each joint's `<dynamics damping friction>` to the rigid-body
+/// torque, `b q̇ + k_c tanh(q̇/0.01)`, and leaves it out by default. The robot is a rod turning about its
+/// own axis through its mass centre, so the rigid-body torque is `I_zz q̈` whatever the gravity.
+#[test]
+fn dynamics_friction_urdf_adds_the_described_friction() {
+    let urdf = r#"<robot name="rod"><link name="base"/>
+      <link name="rod"><inertial><mass value="2"/><inertia ixx="0.1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.3"/></inertial></link>
+      <joint name="spin" type="continuous"><parent link="base"/><child link="rod"/><axis xyz="0 0 1"/>
+        <dynamics damping="0.7" friction="0.3"/></joint></robot>"#;
+    let dir = std::env::temp_dir().join(format!("vdc-friction-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("rod.urdf");
+    std::fs::write(&path, urdf).unwrap();
+    let path = path.to_str().unwrap();
+    let (qd, qdd) = (0.004, 1.2);
+    let input = format!(
+        "{{\"q\": {{\"spin\": 0.2}}, \"qd\": {{\"spin\": {qd}}}, \"qdd\": {{\"spin\": {qdd}}}}}\n"
+    );
+    let tau = |args: &[&str]| -> f64 {
+        let out: Value = serde_json::from_str(vdc_ok(args, &input).trim()).unwrap();
+        out["tau"]["spin"].as_f64().unwrap()
+    };
+    let rigid = tau(&["dynamics", path]);
+    let with_friction = tau(&["dynamics", path, "--friction", "urdf"]);
+    assert!((rigid - 0.3 * qdd).abs() < 1e-12, "rigid {rigid}");
+    // qd = 0.004 rad/s sits inside the smoothing band, so a sign law in place of tanh would show.
+    let expected = 0.3 * qdd + 0.7 * qd + 0.3 * (qd / 0.01_f64).tanh();
+    assert!(
+        (with_friction - expected).abs() < 1e-12,
+        "with friction {with_friction}, expected {expected}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
