@@ -239,6 +239,45 @@ pub enum LineError {
         /// The first joint with a non-finite result.
         joint: String,
     },
+    /// `"base"` given without `--base floating`.
+    #[error("the key \"base\" needs `--base floating` (the root link is welded to the world)")]
+    BaseNotFloating,
+    /// A top-level key other than `base`, `q`, `qd`, `qdd` or `tau` under `--base floating`.
+    #[error("unknown key \"{key}\" (expected \"base\", \"q\", \"qd\" and \"qdd\" or \"tau\")")]
+    UnknownFloatingKey {
+        /// The key found.
+        key: String,
+    },
+    /// The `"base"` value is not an object.
+    #[error(
+        "\"base\" must be an object with \"pose\", \"velocity\" and \"acceleration\" or \"wrench\", found {found}"
+    )]
+    NotBaseObject {
+        /// The kind of JSON value found.
+        found: &'static str,
+    },
+    /// A key of the `"base"` object that does not belong there.
+    #[error("unknown key \"base.{key}\" (expected {expected})")]
+    UnknownBaseKey {
+        /// The key found.
+        key: String,
+        /// The keys this line's computation takes.
+        expected: &'static str,
+    },
+    /// A field of the `"base"` object with an unusable value.
+    #[error("\"{key}\": {message}")]
+    BadBaseField {
+        /// The field, e.g. `base.pose`.
+        key: &'static str,
+        /// What is wrong with it.
+        message: String,
+    },
+    /// The base's result overflowed.
+    #[error("the computed base {what} is not finite (the state's values are too large)")]
+    NonFiniteBase {
+        /// `wrench` or `acceleration`.
+        what: &'static str,
+    },
     /// The kinematics refused the configuration.
     #[error(transparent)]
     Kinematics(GraphError),

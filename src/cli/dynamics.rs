@@ -7,6 +7,12 @@
 //! (`"q": [0.1, 0.2, ...]`, the order `vdc inspect` lists). Each output line holds the result keyed by joint (`"tau"` or `"qdd"`) and the world pose of
 //! every link, `"links": {LINK: {"R": [[..], [..], [..]], "p": [x, y, z]}}`, in the model's order.
 //! Blank lines are skipped; the first bad line stops the run with an error naming the line.
+//!
+//! With `--base floating` the root link floats: each line also carries `"base": {"pose": [x, y, z, qx,
+//! qy, qz, qw], "velocity": [6], "acceleration": [6]}` (with `qdd`) or `"base": {"pose", "velocity",
+//! "wrench": [6] (optional, zero)}` (with `tau`), and the output adds `"base": {"wrench": [6]}` or
+//! `"base": {"acceleration": [6]}` (conventions in [`crate::cli::floating_base`]); link poses are then
+//! those of the floating robot.
 
 use std::fs::File;
 use std::io::{BufRead, BufReader, BufWriter, Write};
@@ -15,10 +21,14 @@ use std::path::PathBuf;
 use clap::Args;
 use serde::Serialize;
 use serde::ser::{SerializeMap, Serializer};
+use vdc_dynamics::floating::{
+    FloatingWorkspace, floating_forward_dynamics, floating_inverse_dynamics,
+};
 use vdc_dynamics::{Actuator, DynamicsWorkspace, Robot, forward_dynamics, inverse_dynamics};
 use vdc_graph::kinematics::{link_world_poses, update_placements, update_world_poses};
-use vdc_graph::{Model, Transform};
+use vdc_graph::{Model, SpatialVector, Transform};
 
+use crate::cli::floating_base::{BaseInput, BaseOutput, read_base};
 pub use crate::cli::json_lines::{Json, LineReader, MAX_LINE_BYTES, parse_line, repeated_key};
 use crate::cli::{find_joint, load_model};
 use crate::error::{CliError, LineError};
@@ -52,6 +62,19 @@ pub struct DynamicsArgs {
     /// off in forward dynamics).
     #[arg(long, value_enum, default_value = "none")]
     pub friction: FrictionChoice,
+    /// The root link: `fixed` (welded to the world) or `floating` (free in space; each line carries a
+    /// `"base"` object).
+    #[arg(long, value_enum, default_value = "fixed")]
+    pub base: BaseChoice,
+}
+
+/// How `vdc dynamics` treats the root link.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum BaseChoice {
+    /// Welded to the world.
+    Fixed,
+    /// Free in space: the six base coordinates are part of the state.
+    Floating,
 }
 
 /// Which joint friction `vdc dynamics` includes.
@@ -81,7 +104,8 @@ pub fn run(args: &DynamicsArgs) -> Result<(), CliError> {
     let mut lines = open_lines(&args.input)?;
     let stdout = std::io::stdout();
     let mut out = BufWriter::with_capacity(1 << 16, stdout.lock());
-    let result = run_lines(&robot, &mut lines, &mut out);
+    let result =
+        Evaluator::new(&robot, args.base == BaseChoice::Floating).run(&mut lines, &mut out);
     let flushed = out.flush().map_err(CliError::Write);
     result.and(flushed)
 }
@@ -93,7 +117,7 @@ pub fn run_lines<R: BufRead>(
     lines: &mut LineReader<R>,
     out: &mut impl Write,
 ) -> Result<(), CliError> {
-    Evaluator::new(robot).run(lines, out)
+    Evaluator::new(robot, false).run(lines, out)
 }
 
 /// The JSON Lines input `input` names: a file, or standard input for `-`, read one bounded line at a time
@@ -165,6 +189,10 @@ enum Mode {
 struct Evaluator<'a> {
     robot: &'a Robot,
     ws: DynamicsWorkspace,
+    /// `Some` under `--base floating`: the floating-base buffers.
+    floating: Option<FloatingWorkspace>,
+    base: BaseInput,
+    base_result: SpatialVector,
     q: Vec<f64>,
     qd: Vec<f64>,
     input: Vec<f64>,
@@ -176,13 +204,16 @@ struct Evaluator<'a> {
 }
 
 impl<'a> Evaluator<'a> {
-    fn new(robot: &'a Robot) -> Self {
+    fn new(robot: &'a Robot, floating: bool) -> Self {
         let model = robot.model();
         let n = model.dof();
         let nb = model.bodies().len();
         Evaluator {
             robot,
             ws: DynamicsWorkspace::new(robot),
+            floating: floating.then(|| FloatingWorkspace::new(robot)),
+            base: BaseInput::default(),
+            base_result: SpatialVector::zeros(),
             q: vec![0.0; n],
             qd: vec![0.0; n],
             input: vec![0.0; n],
@@ -218,12 +249,16 @@ impl<'a> Evaluator<'a> {
                 found: value.kind(),
             });
         };
+        let floating = self.floating.is_some();
         if let Some((key, _)) = object
             .iter()
-            .find(|(k, _)| !matches!(k.as_str(), "q" | "qd" | "qdd" | "tau"))
+            .find(|(k, _)| !matches!(k.as_str(), "q" | "qd" | "qdd" | "tau" | "base"))
         {
-            return Err(LineError::UnknownKey {
-                key: vdc_graph::printable(key, 80),
+            let key = vdc_graph::printable(key, 80);
+            return Err(if floating {
+                LineError::UnknownFloatingKey { key }
+            } else {
+                LineError::UnknownKey { key }
             });
         }
         if let Some(key) = repeated_key(&object) {
@@ -244,6 +279,39 @@ impl<'a> Evaluator<'a> {
         read_joint_values(model, "q", q, &mut self.q, &mut self.seen)?;
         read_joint_values(model, "qd", qd, &mut self.qd, &mut self.seen)?;
         read_joint_values(model, key, field(key)?, &mut self.input, &mut self.seen)?;
+        match (floating, get("base")) {
+            (false, Some(_)) => return Err(LineError::BaseNotFloating),
+            (false, None) => self.fixed_base(mode)?,
+            (true, base) => {
+                let base = base.ok_or(LineError::MissingKey { key: "base" })?;
+                self.base = read_base(base, mode == Mode::Inverse)?;
+                self.floating_base(mode)?;
+            }
+        }
+        if let Some(j) = self.result.iter().position(|x| !x.is_finite()) {
+            return Err(LineError::NonFiniteResult {
+                what: if mode == Mode::Inverse { "tau" } else { "qdd" },
+                joint: model.joints()[j].name.clone(),
+            });
+        }
+        let base_pose = if floating {
+            self.base.state.pose
+        } else {
+            Transform::identity()
+        };
+        update_placements(model, &self.q, &mut self.placements);
+        update_world_poses(model, &self.placements, &base_pose, &mut self.world);
+        link_world_poses(model, &self.world, &mut self.links);
+        if let Some(k) = self.links.iter().position(|pose| !pose.is_finite()) {
+            return Err(LineError::NonFinitePose {
+                link: model.frames()[k].name.clone(),
+            });
+        }
+        Ok(mode)
+    }
+
+    /// Fixed-base inverse or forward dynamics of the parsed state into `result`.
+    fn fixed_base(&mut self, mode: Mode) -> Result<(), LineError> {
         match mode {
             Mode::Inverse => inverse_dynamics(
                 self.robot,
@@ -262,26 +330,50 @@ impl<'a> Evaluator<'a> {
                 &mut self.result,
             )?,
         }
-        if let Some(j) = self.result.iter().position(|x| !x.is_finite()) {
-            return Err(LineError::NonFiniteResult {
-                what: if mode == Mode::Inverse { "tau" } else { "qdd" },
-                joint: model.joints()[j].name.clone(),
+        Ok(())
+    }
+
+    /// Floating-base inverse or forward dynamics of the parsed state: joint results into `result`, the
+    /// base wrench or acceleration into `base_result`.
+    fn floating_base(&mut self, mode: Mode) -> Result<(), LineError> {
+        let Some(ws) = self.floating.as_mut() else {
+            return Ok(());
+        };
+        let base = &self.base;
+        match mode {
+            Mode::Inverse => floating_inverse_dynamics(
+                self.robot,
+                ws,
+                &base.state,
+                &base.driving,
+                &self.q,
+                &self.qd,
+                &self.input,
+                &mut self.base_result,
+                &mut self.result,
+            )?,
+            Mode::Forward => floating_forward_dynamics(
+                self.robot,
+                ws,
+                &base.state,
+                &self.q,
+                &self.qd,
+                &base.driving,
+                &self.input,
+                &mut self.base_result,
+                &mut self.result,
+            )?,
+        }
+        if self.base_result.iter().any(|x| !x.is_finite()) {
+            return Err(LineError::NonFiniteBase {
+                what: if mode == Mode::Inverse {
+                    "wrench"
+                } else {
+                    "acceleration"
+                },
             });
         }
-        update_placements(model, &self.q, &mut self.placements);
-        update_world_poses(
-            model,
-            &self.placements,
-            &Transform::identity(),
-            &mut self.world,
-        );
-        link_world_poses(model, &self.world, &mut self.links);
-        if let Some(k) = self.links.iter().position(|pose| !pose.is_finite()) {
-            return Err(LineError::NonFinitePose {
-                link: model.frames()[k].name.clone(),
-            });
-        }
-        Ok(mode)
+        Ok(())
     }
 
     fn write(&self, mode: Mode, out: &mut impl Write) -> std::io::Result<()> {
@@ -292,6 +384,14 @@ impl<'a> Evaluator<'a> {
                 model,
                 values: &self.result,
             },
+            base: self.floating.as_ref().map(|_| BaseOutput {
+                key: if mode == Mode::Inverse {
+                    "wrench"
+                } else {
+                    "acceleration"
+                },
+                values: &self.base_result,
+            }),
             links: LinkPoses {
                 model,
                 poses: &self.links,
@@ -404,17 +504,21 @@ fn fill_from_entries(
     Ok(())
 }
 
-/// One output line: `{"tau" | "qdd": {...}, "links": {...}}`.
+/// One output line: `{"tau" | "qdd": {...}, "base": {...} (floating only), "links": {...}}`.
 struct OutputLine<'a> {
     key: &'static str,
     values: JointValues<'a>,
+    base: Option<BaseOutput<'a>>,
     links: LinkPoses<'a>,
 }
 
 impl Serialize for OutputLine<'_> {
     fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
-        let mut map = serializer.serialize_map(Some(2))?;
+        let mut map = serializer.serialize_map(Some(2 + usize::from(self.base.is_some())))?;
         map.serialize_entry(self.key, &self.values)?;
+        if let Some(base) = &self.base {
+            map.serialize_entry("base", base)?;
+        }
         map.serialize_entry("links", &self.links)?;
         map.end()
     }

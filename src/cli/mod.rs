@@ -6,6 +6,7 @@
 
 pub mod bench;
 pub mod dynamics;
+pub mod floating_base;
 pub mod inspect;
 pub mod json_lines;
 pub mod kinematics;
