@@ -99,9 +99,12 @@ pub(crate) fn run_case(
         controller.add_known_load(payload)?;
     }
 
-    // Each body's parameters start with its mass and first moments m·r; the forearm is the last body.
-    let fore = robot.model().bodies().len() - 1;
-    let offset = (fore - 1) * controller.parameters_per_body();
+    // The forearm is the body the last joint drives: its mass and the first of its first moments m·r.
+    let fore = robot.dof() - 1;
+    let (mass, moment) = (
+        controller.layout().mass(fore),
+        controller.layout().first_moment(fore).start,
+    );
     let mut estimates = Vec::new();
     let run = SimulationSettings {
         duration: DURATION,
@@ -110,7 +113,7 @@ pub(crate) fn run_case(
     let summary = simulate(&mut plant, &mut controller, &run, &mut |step| {
         if step.step % 500 == 0 {
             let estimate = &step.controller.parameters().estimate;
-            estimates.push((step.time, estimate[offset], estimate[offset + 1]));
+            estimates.push((step.time, estimate[mass], estimate[moment]));
         }
     })?;
     let rms = summary

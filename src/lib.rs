@@ -116,8 +116,8 @@ pub mod prelude {
     };
     pub use vdc_dynamics::{
         Actuator, BoundRule, ControllerSettings, DynamicsError, DynamicsWorkspace, ExternalLoad,
-        ExternalWrenches, FrictionModel, JointGains, Parameterization, Plant, Robot,
-        SimulationSettings, SimulationSummary, Simulator, StabilityMonitor, StabilityReport,
+        ExternalWrenches, FrictionModel, JointGains, ParameterLayout, Parameterization, Plant,
+        Robot, SimulationSettings, SimulationSummary, Simulator, StabilityMonitor, StabilityReport,
         StepRecord, VdcController, WrenchFrame, body_gain_from_bandwidth, forward_dynamics,
         forward_dynamics_with_external, inverse_dynamics, inverse_dynamics_with_external,
         mass_matrix, simulate, trajectories_by_name,

@@ -222,15 +222,15 @@ impl Scenario {
         let Some(weights) = &self.rho_body_weights else {
             return Ok(());
         };
-        let p = controller.parameters_per_body();
+        let layout = *controller.layout();
         for (j, gains) in self.controller.gains.iter().enumerate() {
-            for (k, w) in weights.iter().enumerate() {
+            for (i, w) in layout.body(j).zip(weights) {
                 // With the scale-free rule the weight scales the rule's own ρ of that parameter.
                 let base = match &self.controller.adaptation_gains {
-                    Some(rho) => rho[j * p + k],
+                    Some(rho) => rho[i],
                     None => gains.rho_body,
                 };
-                controller.set_adaptation_gain(j * p + k, w * base)?;
+                controller.set_adaptation_gain(i, w * base)?;
             }
         }
         Ok(())

@@ -10,7 +10,7 @@ use pyo3::types::{PyMapping, PyString};
 use vdc::dynamics::gains::{adaptation_gains, derive_gains};
 use vdc::prelude::{
     BoundRule, ConstantTrajectory, ControllerSettings, DesiredState, ExpressionTrajectory,
-    GainRule, JointTrajectory, Parameterization, Robot as LibRobot, VdcController,
+    GainRule, JointTrajectory, ParameterLayout, Parameterization, Robot as LibRobot, VdcController,
     trajectories_by_name,
 };
 
@@ -308,9 +308,7 @@ fn settings(
             viscous,
         ))
     };
-    let p = parameterization.len();
-    let columns = if viscous { 3 } else { 2 };
-    let n = model.dof();
+    let layout = ParameterLayout::new(parameterization, model.dof(), viscous);
     for (j, own) in per_joint.iter().enumerate() {
         let g = &mut settings.gains[j];
         if let Some(v) = own.lambda.or(all.lambda) {
@@ -327,11 +325,10 @@ fn settings(
         // A joint's own ρ replaces the rule's for its body's and its actuator's parameters.
         if let Some(rho) = settings.adaptation_gains.as_mut() {
             if let Some(v) = own.rho_body {
-                rho[j * p..(j + 1) * p].fill(v);
+                rho[layout.body(j)].fill(v);
             }
             if let Some(v) = own.rho_joint {
-                let at = n * p + j * columns;
-                rho[at..at + columns].fill(v);
+                rho[layout.actuator(j)].fill(v);
             }
         }
     }

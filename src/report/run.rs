@@ -243,17 +243,15 @@ impl RunRecorder {
         }
         self.time.push(r.time);
         let controller: &VdcController = r.controller;
-        let p = controller.parameters_per_body();
+        let layout = controller.layout();
         let estimates = &controller.parameters().estimate;
         for j in 0..r.q.len() {
             self.q[j].push(r.q[j]);
             self.q_desired[j].push(r.desired[j].position);
             self.desired_q[j] = r.desired[j].position;
-            // The first body parameter is the mass in both parameterizations.
-            self.mass_estimates[j].push(estimates[j * p]);
-            let a = controller.actuator_offset(j);
-            self.rotor_estimates[j].push(estimates[a]);
-            self.coulomb_estimates[j].push(estimates[a + 1]);
+            self.mass_estimates[j].push(estimates[layout.mass(j)]);
+            self.rotor_estimates[j].push(estimates[layout.rotor_inertia(j)]);
+            self.coulomb_estimates[j].push(estimates[layout.coulomb(j)]);
         }
         let desired = std::mem::take(&mut self.desired_q);
         for (pass, joints) in [(0, r.q), (1, desired.as_slice())] {
@@ -300,7 +298,7 @@ impl RunRecorder {
             })?;
         let mut stems = Vec::new();
         let nominal = controller.nominal_parameters();
-        let p = controller.parameters_per_body();
+        let layout = controller.layout();
         let mut arm = 0;
         for g in &self.groups {
             let (pos, _, _) = units(self.model.joints()[g.joints[0]].kind);
@@ -369,8 +367,8 @@ impl RunRecorder {
                 .joints
                 .iter()
                 .map(|&j| {
-                    let a = controller.actuator_offset(j);
-                    [flat(nominal[j * p]), flat(nominal[a]), flat(nominal[a + 1])]
+                    [layout.mass(j), layout.rotor_inertia(j), layout.coulomb(j)]
+                        .map(|i| flat(nominal[i]))
                 })
                 .collect();
             let labels: Vec<[String; 2]> = names

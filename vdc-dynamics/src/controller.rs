@@ -19,32 +19,11 @@ use crate::adaptation::{BoundRule, ProjectedEstimates};
 use crate::error::DynamicsError;
 use crate::external::{ExternalLoad, ExternalWrenches};
 use crate::inverse_dynamics::{all_finite, check_joint_values, specialized};
-use crate::rigid_body::{
-    PHYSICAL_PARAMETERS, ZHU_PARAMETERS, physical_force_and_signal, zhu_force_and_signal,
-};
+use crate::parameters::ParameterLayout;
+pub use crate::parameters::Parameterization;
+use crate::rigid_body::{physical_force_and_signal, zhu_force_and_signal};
 use crate::robot::Robot;
 use crate::trajectory::{DesiredState, JointTrajectory};
-
-/// Which linear parameterization of each body's dynamics the controller adapts. Default: [`Parameterization::Zhu13`].
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum Parameterization {
-    /// Zhu's 13 parameters per body (the VDC literature's choice).
-    #[default]
-    Zhu13,
-    /// The 10 physical parameters `m, m c, I_O` (theory note §2.2, momentum-form C).
-    Physical10,
-}
-
-impl Parameterization {
-    /// Parameters per body.
-    #[allow(clippy::len_without_is_empty)] // a count of parameters, never empty
-    pub fn len(self) -> usize {
-        match self {
-            Parameterization::Zhu13 => ZHU_PARAMETERS,
-            Parameterization::Physical10 => PHYSICAL_PARAMETERS,
-        }
-    }
-}
 
 /// Gains and options of one joint and of the body it drives.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -148,7 +127,7 @@ pub struct VdcController {
     parameters: ProjectedEstimates,
     nominal: Vec<f64>,
     s: Vec<f64>,
-    actuator_columns: usize,
+    layout: ParameterLayout,
     snapshot: ControlSnapshot,
     last_time: Option<f64>,
     known_loads: Vec<ExternalLoad>,
@@ -202,15 +181,15 @@ impl VdcController {
                 message: "must be finite and non-negative".to_string(),
             });
         }
-        let p = settings.parameterization.len();
-        let actuator_columns = if settings.viscous { 3 } else { 2 };
-        let total = n * (p + actuator_columns);
+        let layout = ParameterLayout::new(settings.parameterization, n, settings.viscous);
+        let total = layout.len();
         if let Some(rho) = &settings.adaptation_gains {
             if rho.len() != total {
+                let (p, a) = (layout.per_body(), layout.per_joint());
                 return Err(DynamicsError::InvalidParameter {
                     what: "adaptation_gains".to_string(),
                     message: format!(
-                        "needs one gain per parameter ({total} for {n} joints with {p} body and {actuator_columns} actuator parameters each), got {}",
+                        "needs one gain per parameter ({total} for {n} joints with {p} body and {a} actuator parameters each), got {}",
                         rho.len()
                     ),
                 });
@@ -222,38 +201,24 @@ impl VdcController {
                 });
             }
         }
-        let rho_of = |index: usize, uniform: f64| {
-            settings
-                .adaptation_gains
-                .as_ref()
-                .map_or(uniform, |rho| rho[index])
-        };
+        let nominal = layout.values(&robot);
         let mut parameters = ProjectedEstimates::with_capacity(total);
-        let mut nominal = Vec::with_capacity(total);
-        for (b, inertia) in robot.inertias().iter().enumerate().skip(1) {
-            let theta: Vec<f64> = match settings.parameterization {
-                Parameterization::Zhu13 => inertia.zhu_parameters().as_slice().to_vec(),
-                Parameterization::Physical10 => inertia.physical_parameters().as_slice().to_vec(),
-            };
-            let margins = parameter_margins(&theta, settings.parameterization);
-            let rho = settings.gains[b - 1].rho_body;
-            for (value, margin) in theta.iter().zip(margins) {
-                let (initial, lo, hi) = settings.bounds.apply(*value, margin);
-                parameters.push(initial, lo, hi, rho_of(nominal.len(), rho));
-                nominal.push(*value);
+        for j in 0..n {
+            let gains = &settings.gains[j];
+            let body = layout.body(j);
+            let margins = parameter_margins(&nominal[body.clone()], &layout);
+            for (i, margin) in body.zip(margins) {
+                let (initial, lo, hi) = settings.bounds.apply(nominal[i], margin);
+                parameters.push(initial, lo, hi, rho_of(&settings, i, gains.rho_body));
             }
         }
-        for (j, actuator) in robot.actuators().iter().enumerate() {
+        for j in 0..n {
             let rho = settings.gains[j].rho_joint;
-            let mut values = vec![actuator.rotor_inertia, actuator.coulomb];
-            if settings.viscous {
-                values.push(actuator.viscous);
-            }
-            for value in values {
+            for i in layout.actuator(j) {
+                let value = nominal[i];
                 // Actuator parameters are physically non-negative: never let the estimate go below 0.
                 let (initial, lo, hi) = settings.bounds.apply(value, 1e-3 * value.abs().max(1e-3));
-                parameters.push(initial, lo.max(0.0), hi, rho_of(nominal.len(), rho));
-                nominal.push(value);
+                parameters.push(initial, lo.max(0.0), hi, rho_of(&settings, i, rho));
             }
         }
         let snapshot = ControlSnapshot {
@@ -276,7 +241,7 @@ impl VdcController {
             nominal,
             settings,
             trajectories,
-            actuator_columns,
+            layout,
             snapshot,
             last_time: None,
             known_loads: Vec::new(),
@@ -294,8 +259,8 @@ impl VdcController {
         &self.settings
     }
 
-    /// Current estimates with bounds and gains: first `parameters_per_body()` per non-root body (body b at
-    /// offset `(b-1)·P`), then `actuator_parameters_per_joint()` per joint (`I_m`, `k_c` (, `b`)).
+    /// Current estimates with bounds and gains, laid out as [`VdcController::layout`] says: every driven
+    /// body's parameters, then every joint's actuator parameters (`I_m`, `k_c` (, `b`)).
     pub fn parameters(&self) -> &ProjectedEstimates {
         &self.parameters
     }
@@ -328,19 +293,9 @@ impl VdcController {
         &self.nominal
     }
 
-    /// Parameters per body (13 or 10).
-    pub fn parameters_per_body(&self) -> usize {
-        self.settings.parameterization.len()
-    }
-
-    /// Actuator parameters per joint (2, or 3 with viscous friction).
-    pub fn actuator_parameters_per_joint(&self) -> usize {
-        self.actuator_columns
-    }
-
-    /// Offset of joint `j`'s actuator parameters in [`VdcController::parameters`].
-    pub fn actuator_offset(&self, j: usize) -> usize {
-        self.robot.dof() * self.parameters_per_body() + j * self.actuator_columns
+    /// Where each parameter sits in [`VdcController::parameters`] and [`VdcController::nominal_parameters`].
+    pub fn layout(&self) -> &ParameterLayout {
+        &self.layout
     }
 
     /// What the last step computed.
@@ -419,7 +374,7 @@ impl VdcController {
         // One forward pass: placements, measured V, required V_r and d/dt V_r, and each body's required
         // net force F*_r = Y θ̂ + K (V_r - V) with its adaptation signal s = Yᵀ (V_r - V).
         let joints = model.compiled_joints();
-        let p = self.settings.parameterization.len();
+        let layout = self.layout;
         let theta = &self.parameters.estimate;
         let root_acceleration = spatial(&(-self.robot.gravity()), &Vector3::zeros());
         snap.placements[0] = Transform::identity();
@@ -429,17 +384,17 @@ impl VdcController {
         snap.forces_r[0] = SpatialVector::zeros();
         let parameterization = self.settings.parameterization;
         for (j, joint) in joints.iter().enumerate() {
-            let offset = j * p;
+            let block = layout.body(j);
             let body = BodyStep {
                 q: q[j],
                 qd: qd[j],
                 k_body: &self.settings.gains[j].k_body,
                 parameterization,
-                estimate: &theta[offset..offset + p],
+                estimate: &theta[block.clone()],
             };
             specialized!(
                 joint.class,
-                required_motion(joint, j, body, snap, &mut self.s[offset..offset + p])
+                required_motion(joint, j, body, snap, &mut self.s[block])
             );
         }
         // Known external wrenches (a measured contact force, a payload the controller is told about): the
@@ -458,19 +413,16 @@ impl VdcController {
         }
 
         // Joint (actuator) control and its adaptation signal.
-        let base = n * p;
-        let columns = self.actuator_columns;
         for j in 0..n {
             let error = snap.qd_r[j] - qd[j];
             let mut regressor = [0.0; 3];
             regressor[0] = snap.qdd_r[j];
             regressor[1] = coulomb_shape(snap.qd_r[j], self.settings.coulomb_smoothing);
             regressor[2] = snap.qd_r[j];
-            let offset = base + j * columns;
             let mut feedforward = 0.0;
-            for c in 0..columns {
-                feedforward += regressor[c] * theta[offset + c];
-                self.s[offset + c] = regressor[c] * error;
+            for (c, i) in layout.actuator(j).enumerate() {
+                feedforward += regressor[c] * theta[i];
+                self.s[i] = regressor[c] * error;
             }
             tau[j] = feedforward + self.settings.gains[j].k_joint * error + snap.tau_ar[j];
         }
@@ -610,19 +562,29 @@ fn required_force_inward<const C: u8>(
     joint.project_as(class, &f)
 }
 
-/// Absolute half-widths for parameters whose nominal value is (nearly) zero, per unit group: mass (kg),
-/// first moments (kg·m), second moments (kg·m²). A tenth of the largest magnitude in the group, or 1e-3 of
-/// the unit when the whole group is zero (a massless body).
-fn parameter_margins(theta: &[f64], parameterization: Parameterization) -> Vec<f64> {
-    let groups: &[std::ops::Range<usize>] = match parameterization {
-        Parameterization::Zhu13 => &[0..1, 1..4, 4..13],
-        Parameterization::Physical10 => &[0..1, 1..4, 4..10],
-    };
+/// The adaptation gain of parameter `index`: the per-parameter one when the settings have them, else the
+/// joint's `uniform` ρ.
+fn rho_of(settings: &ControllerSettings, index: usize, uniform: f64) -> f64 {
+    settings
+        .adaptation_gains
+        .as_ref()
+        .map_or(uniform, |rho| rho[index])
+}
+
+/// Absolute half-widths for the parameters of one body block `theta` whose nominal value is (nearly) zero,
+/// per unit group: mass (kg), first moments (kg·m), second moments (kg·m²). A tenth of the largest
+/// magnitude in the group, or 1e-3 of the unit when the whole group is zero (a massless body).
+fn parameter_margins(theta: &[f64], layout: &ParameterLayout) -> Vec<f64> {
+    let groups = [
+        layout.mass(0)..layout.mass(0) + 1,
+        layout.first_moment(0),
+        layout.inertia(0),
+    ];
     let mut margins = vec![0.0; theta.len()];
     for g in groups {
         let largest = theta[g.clone()].iter().fold(0.0f64, |m, x| m.max(x.abs()));
         let margin = if largest > 0.0 { 0.1 * largest } else { 1e-3 };
-        margins[g.clone()].fill(margin);
+        margins[g].fill(margin);
     }
     margins
 }

@@ -46,6 +46,7 @@ use crate::controller::{ControllerSettings, JointGains, Parameterization};
 use crate::error::DynamicsError;
 use crate::forward_dynamics::{effective_joint_inertias as articulated_inertias, forward_dynamics};
 use crate::inverse_dynamics::DynamicsWorkspace;
+use crate::parameters::ParameterLayout;
 use crate::rigid_body::RigidBodyInertia;
 use crate::robot::Robot;
 
@@ -256,10 +257,9 @@ pub fn adaptation_gains(
 ) -> Vec<f64> {
     let beta2 = bandwidth * bandwidth;
     let a_g = robot.gravity().norm().max(1.0);
-    let per_body = parameterization.len();
-    let columns = if viscous { 3 } else { 2 };
-    let mut rho = Vec::with_capacity(robot.dof() * (per_body + columns));
-    for inertia in robot.inertias().iter().skip(1) {
+    let layout = ParameterLayout::new(parameterization, robot.dof(), viscous);
+    let mut rho = vec![0.0; layout.len()];
+    for (j, inertia) in robot.inertias().iter().skip(1).enumerate() {
         let m = inertia.mass.max(0.0);
         let l2 = if m > 0.0 {
             (inertia.inertia_origin.trace() / (2.0 * m)).max(0.0)
@@ -267,25 +267,21 @@ pub fn adaptation_gains(
             0.0
         };
         let mass = beta2 * m / (a_g * a_g);
-        for k in 0..per_body {
-            rho.push(match k {
-                0 => mass,
-                1..=3 => mass * l2,
-                _ => mass * l2 * l2,
-            });
-        }
+        rho[layout.mass(j)] = mass;
+        rho[layout.first_moment(j)].fill(mass * l2);
+        rho[layout.inertia(j)].fill(mass * l2 * l2);
     }
     // The joint regressor's sizes for tracking errors of 0.1 rad: rate v = 0.1 rad · λ, acceleration λ v.
     let v = 0.1 * lambda;
-    for (d, actuator) in effective_inertias.iter().zip(robot.actuators()) {
+    for (j, (d, actuator)) in effective_inertias.iter().zip(robot.actuators()).enumerate() {
         // Friction damps the joint's error like a gain does: the slow root of
         // D s² + c s + ρ Y² = 0 is ρ Y² / c when c = b + k_c / v dominates, so ρ grows by β c.
         let damping = actuator.viscous + actuator.coulomb / v;
         let base = beta2 * d.max(0.0) + bandwidth * damping;
-        rho.push(base / (lambda * v * lambda * v));
-        rho.push(base);
-        if viscous {
-            rho.push(base / (v * v));
+        rho[layout.rotor_inertia(j)] = base / (lambda * v * lambda * v);
+        rho[layout.coulomb(j)] = base;
+        if let Some(i) = layout.viscous(j) {
+            rho[i] = base / (v * v);
         }
     }
     rho

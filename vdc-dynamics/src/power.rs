@@ -26,34 +26,12 @@
 
 use vdc_graph::spatial::SpatialVector;
 
-use crate::controller::{Parameterization, VdcController};
+use crate::controller::VdcController;
 use crate::external::ExternalWrenches;
+pub use crate::parameters::{
+    ACTUATOR_PARAMETER_NAMES, PHYSICAL_PARAMETER_NAMES, ZHU_PARAMETER_NAMES,
+};
 use crate::robot::Robot;
-
-/// Names of Zhu's 13 body parameters, in the controller's order (theory note §2.2).
-pub const ZHU_PARAMETER_NAMES: [&str; 13] = [
-    "m",
-    "m*rx",
-    "m*ry",
-    "m*rz",
-    "m*rx^2",
-    "m*ry^2",
-    "m*rz^2",
-    "m*rx*ry-Ixy",
-    "m*rx*rz-Ixz",
-    "m*ry*rz-Iyz",
-    "Ixx",
-    "Iyy",
-    "Izz",
-];
-
-/// Names of the 10 physical body parameters, in the controller's order (inertia about the body origin).
-pub const PHYSICAL_PARAMETER_NAMES: [&str; 10] = [
-    "m", "m*cx", "m*cy", "m*cz", "Ixx_O", "Iyy_O", "Izz_O", "Ixy_O", "Ixz_O", "Iyz_O",
-];
-
-/// Names of a joint's actuator parameters, in the controller's order.
-pub const ACTUATOR_PARAMETER_NAMES: [&str; 3] = ["rotor_inertia", "coulomb", "viscous"];
 
 /// The residual tolerance as a multiple of the trapezoid rule's resolution (see [`residual_tolerance`]).
 ///
@@ -574,32 +552,9 @@ fn true_parameters(
     controller: &VdcController,
     truth: &Robot,
 ) -> (Vec<f64>, Vec<usize>, Vec<&'static str>) {
-    let bodies = truth.model().bodies().len() - 1;
-    let (mut values, mut owner, mut labels) = (Vec::new(), Vec::new(), Vec::new());
-    for (b, inertia) in truth.inertias().iter().enumerate().skip(1) {
-        let (theta, names): (Vec<f64>, &[&'static str]) =
-            match controller.settings().parameterization {
-                Parameterization::Zhu13 => (
-                    inertia.zhu_parameters().as_slice().to_vec(),
-                    &ZHU_PARAMETER_NAMES,
-                ),
-                Parameterization::Physical10 => (
-                    inertia.physical_parameters().as_slice().to_vec(),
-                    &PHYSICAL_PARAMETER_NAMES,
-                ),
-            };
-        owner.extend(std::iter::repeat_n(b - 1, theta.len()));
-        labels.extend_from_slice(names);
-        values.extend(theta);
-    }
-    let columns = controller.actuator_parameters_per_joint();
-    for (j, actuator) in truth.actuators().iter().enumerate() {
-        let all = [actuator.rotor_inertia, actuator.coulomb, actuator.viscous];
-        values.extend_from_slice(&all[..columns]);
-        owner.extend(std::iter::repeat_n(bodies + j, columns));
-        labels.extend_from_slice(&ACTUATOR_PARAMETER_NAMES[..columns]);
-    }
-    (values, owner, labels)
+    let layout = controller.layout();
+    let (labels, owner) = (0..layout.len()).filter_map(|i| layout.describe(i)).unzip();
+    (layout.values(truth), owner, labels)
 }
 
 #[cfg(test)]

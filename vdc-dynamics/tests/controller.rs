@@ -588,7 +588,7 @@ fn without_the_viscous_column_and_with_exact_signs_the_torque_is_still_the_inver
     s.viscous = false;
     s.coulomb_smoothing = 0.0;
     let mut c = controller(&robot, s);
-    assert_eq!(c.actuator_parameters_per_joint(), 2);
+    assert_eq!(c.layout().per_joint(), 2);
     let mut tau = vec![0.0; n];
     c.step(t, &q, &qd, &mut tau).unwrap();
     let scale = 1.0 + expected.iter().fold(0.0f64, |m, x| m.max(x.abs()));
@@ -612,8 +612,8 @@ fn parameters_are_laid_out_body_by_body_then_joint_by_joint_within_their_bounds(
             s.viscous = viscous;
             let c = controller(&robot, s.clone());
             let columns = if viscous { 3 } else { 2 };
-            assert_eq!(c.parameters_per_body(), p);
-            assert_eq!(c.actuator_parameters_per_joint(), columns);
+            assert_eq!(c.layout().per_body(), p);
+            assert_eq!(c.layout().per_joint(), columns);
             assert_eq!(c.parameters().len(), n * (p + columns));
             assert!(!c.parameters().is_empty());
             assert_eq!(c.settings(), &s);
@@ -629,7 +629,7 @@ fn parameters_are_laid_out_body_by_body_then_joint_by_joint_within_their_bounds(
                     }
                 };
                 assert_eq!(&nominal[j * p..(j + 1) * p], body.as_slice(), "body {j}");
-                let a = c.actuator_offset(j);
+                let a = c.layout().rotor_inertia(j);
                 assert_eq!(a, n * p + j * columns);
                 let actuator = robot.actuators()[j];
                 assert_eq!(nominal[a], actuator.rotor_inertia);
@@ -746,7 +746,7 @@ fn zero_parameters_get_group_margins_and_actuators_a_floor_at_zero() {
         );
     }
     // Coulomb and viscous are 0: the margin would allow -1e-6, the floor keeps them at 0 and above.
-    let a = c.actuator_offset(0);
+    let a = c.layout().rotor_inertia(0);
     assert_eq!((e.lower[a], e.upper[a]), (0.05, 5.0));
     for i in [a + 1, a + 2] {
         assert_eq!(
