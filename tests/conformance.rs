@@ -7,13 +7,25 @@ use std::path::{Path, PathBuf};
 
 use serde_json::Value;
 use vdc::dynamics::{
-    Actuator, DynamicsWorkspace, Robot, forward_dynamics, inverse_dynamics, mass_matrix,
+    Actuator, DynamicsError, DynamicsWorkspace, Robot, forward_dynamics, inverse_dynamics,
+    mass_matrix,
 };
 use vdc::graph::kinematics::{link_world_poses, update_placements, update_world_poses};
 use vdc::graph::{Model, Transform};
 
 /// |error| ≤ TOLERANCE · (1 + |value|).
 const TOLERANCE: f64 = 1e-9;
+
+/// The index in `names` of the joint a forward dynamics refused as having no inertia to accelerate.
+fn singular_joint(result: Result<(), DynamicsError>, names: &[String], context: &str) -> usize {
+    match result {
+        Err(DynamicsError::SingularInertia { joint }) => names
+            .iter()
+            .position(|n| *n == joint)
+            .unwrap_or_else(|| panic!("{context}: the error names '{joint}', not a joint")),
+        other => panic!("{context}: expected a singular-inertia error, got {other:?}"),
+    }
+}
 
 fn reference_dir() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/reference")
@@ -171,12 +183,12 @@ fn forward_dynamics_matches_reference() {
                 let result = forward_dynamics(robot, &mut ws, &q, &v, &tau, &mut qdd);
                 let expected = by_name(&sample[key], &r.names);
                 if expected.iter().any(|x| x.is_nan()) {
-                    // The reference is undefined (massless leaf without armature): we must refuse too.
-                    assert!(
-                        result.is_err(),
-                        "{} sample {s} {key}: expected a singular-inertia error",
-                        r.file
-                    );
+                    // The reference is undefined (massless leaf without armature): we must refuse too,
+                    // naming a joint whose reference acceleration is undefined (Romeo without armature:
+                    // 43 of its joints, the others stay finite, so the name is checked, not just the error).
+                    let context = format!("{} sample {s} {key}", r.file);
+                    let at = singular_joint(result, &r.names, &context);
+                    assert!(expected[at].is_nan(), "{context}: '{}'", r.names[at]);
                     continue;
                 }
                 result.unwrap();

@@ -9,7 +9,7 @@ use serde_json::Value;
 use vdc::dynamics::floating::{
     BaseState, FloatingWorkspace, floating_forward_dynamics, floating_inverse_dynamics,
 };
-use vdc::dynamics::{Actuator, Robot};
+use vdc::dynamics::{Actuator, DynamicsError, Robot};
 use vdc::graph::kinematics::{link_world_poses, update_placements, update_world_poses};
 use vdc::graph::{Model, SpatialVector, Transform};
 
@@ -177,9 +177,17 @@ fn floating_forward_dynamics_matches_reference() {
                     &mut qdd,
                 );
                 if expected.iter().any(|x| x.is_nan()) {
+                    // Undefined in the reference: refused, naming a joint whose acceleration is undefined.
+                    let joint = match result {
+                        Err(DynamicsError::SingularInertia { joint }) => joint,
+                        other => panic!(
+                            "{file} sample {s} {key}: expected a singular-inertia error, got {other:?}"
+                        ),
+                    };
+                    let at = model.joint_names().position(|n| n == joint);
                     assert!(
-                        result.is_err(),
-                        "{file} sample {s} {key}: expected a singular-inertia error"
+                        at.is_some_and(|j| expected[j].is_nan()),
+                        "{file} sample {s} {key}: '{joint}'"
                     );
                     continue;
                 }

@@ -287,7 +287,10 @@ mod tests {
         let out = scratch.0.join("out");
         run_writing(&out, &["a.csv"], false).unwrap();
         std::fs::write(out.join("notes.txt"), "mine").unwrap();
-        assert!(run_writing(&out, &["a.csv"], false).is_err());
+        let e = run_writing(&out, &["a.csv"], false)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("holds 'notes.txt'"), "{e}");
         run_writing(&out, &["a.csv"], true).unwrap();
         assert!(!out.join("notes.txt").exists());
         let file = scratch.0.join("plain");
@@ -312,7 +315,10 @@ mod tests {
             let victim = scratch.0.join("victim.txt");
             std::fs::write(&victim, "keep").unwrap();
             std::os::unix::fs::symlink(&victim, out.join("a.csv.link")).unwrap();
-            assert!(run_writing(&out, &["a.csv"], false).is_err());
+            let e = run_writing(&out, &["a.csv"], false)
+                .unwrap_err()
+                .to_string();
+            assert!(e.contains("holds 'a.csv.link'"), "{e}");
             run_writing(&out, &["a.csv"], true).unwrap();
             assert_eq!(std::fs::read_to_string(&victim).unwrap(), "keep");
         }

@@ -602,9 +602,29 @@ mod tests {
             ))
         ));
         let bad = ExternalLoad::in_link(model, "tool", SpatialVector::repeat(f64::NAN)).unwrap();
-        assert!(bad.check(model).is_err());
+        let e = bad.check(model).unwrap_err().to_string();
+        assert_eq!(
+            e,
+            "external load at link 'tool': the wrench and its point of application must be finite"
+        );
         let mut external = ExternalWrenches::new(model);
-        assert!(external.add_body_wrench(9, SpatialVector::zeros()).is_err());
+        let count = model.bodies().len();
+        let e = external
+            .add_body_wrench(9, SpatialVector::zeros())
+            .unwrap_err()
+            .to_string();
+        assert_eq!(
+            e,
+            format!("external wrench: body index 9 is beyond the robot's {count} bodies")
+        );
+        let e = external
+            .add_body_wrench(1, SpatialVector::repeat(f64::INFINITY))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.starts_with("external wrench: ") && e.contains("is not finite"),
+            "{e}"
+        );
         // A weight at a point equals the same force at the link origin plus its moment.
         let weight =
             ExternalLoad::weight(model, "tool", 2.0, [0.1, 0.0, 0.0], [0.0, 0.0, -9.81]).unwrap();

@@ -241,8 +241,12 @@ mod tests {
         // Angular entries use the moment about the frame origin: 2/5 m r² + m d² about z.
         let expected = 10.0 * (0.4 * 2.0 * 0.05 * 0.05 + 2.0 * 0.01);
         assert!((s.gains[1].k_body[5] - expected).abs() < 1e-12);
-        assert!(
-            ControllerSettings::with_body_bandwidth(&robot, JointGains::default(), 0.0).is_err()
+        let zero = ControllerSettings::with_body_bandwidth(&robot, JointGains::default(), 0.0)
+            .unwrap_err()
+            .to_string();
+        assert_eq!(
+            zero,
+            "body gain bandwidth: 0 1/s must be positive and finite"
         );
     }
 }

@@ -745,6 +745,10 @@ mod tests {
             from: 1.0,
             until: 0.5,
         };
-        assert!(p.add_payload(bad).is_err());
+        let e = p.add_payload(bad).unwrap_err().to_string();
+        assert!(
+            e.starts_with("payload at link 'tool': ") && e.contains("until 0.5 s after it"),
+            "{e}"
+        );
     }
 }

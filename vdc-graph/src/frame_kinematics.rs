@@ -532,9 +532,12 @@ mod tests {
         let err = ws.frame_placement(&model, &[0.0; 4], "nope").unwrap_err();
         assert_eq!(err.to_string(), "robot 'mixed': no link named 'nope'");
         let mut narrow = Matrix6xX::zeros(2);
-        assert!(
-            ws.frame_jacobian(&model, 0, JacobianFrame::Local, &mut narrow)
-                .is_err()
+        let err = ws
+            .frame_jacobian(&model, 0, JacobianFrame::Local, &mut narrow)
+            .unwrap_err();
+        assert_eq!(
+            err.to_string(),
+            "Jacobian columns: expected 4 values, got 2"
         );
         let massless = RobotBuilder::new("ghost")
             .link("a")
