@@ -359,6 +359,20 @@ fn a_20000_link_chain_loads_and_runs() {
         assert_eq!(object(&v["links"], "links").len(), N + 1);
     }
 
+    // An input line of 45 MB (the size once quoted for this chain's output line; it measures 5.8 MB with
+    // every link's pose) passes the bounded reader whole: the state padded with blanks gives the same line.
+    let size = 45_000_000;
+    assert!(lines[0].len() < size, "{}", lines[0].len());
+    let state = chain_state(N, "qdd");
+    let state = state.trim_end();
+    let padded = format!("{{{}{}\n", " ".repeat(size - state.len()), &state[1..]);
+    assert_eq!(padded.len(), size + 1);
+    let again = vdc_ok(&["dynamics", urdf], &padded);
+    assert!(
+        again == format!("{}\n", lines[0]),
+        "the padded line gave another result"
+    );
+
     let json = vdc_ok(&["inspect", urdf, "--format", "json"], "");
     let doc: Value = serde_json::from_str(&json).unwrap();
     assert_eq!(doc["joints"].as_array().unwrap().len(), N);

@@ -141,6 +141,105 @@ fn a_newline_free_stream_ends_with_a_clear_error() {
     );
 }
 
+/// `text` padded with blanks to exactly `size` bytes, as the file `name` in `dir`.
+fn padded(dir: &Path, name: &str, text: &str, size: u64) -> String {
+    let path = dir.join(name);
+    let mut bytes = text.as_bytes().to_vec();
+    bytes.resize(usize::try_from(size).unwrap(), b' ');
+    std::fs::write(&path, bytes).unwrap();
+    path.to_str().unwrap().to_string()
+}
+
+#[test]
+fn a_urdf_file_at_the_limit_loads_one_byte_more_is_an_error() {
+    let urdf = std::fs::read_to_string(root().join(DUAL_ARM)).unwrap();
+    let limit = vdc::graph::urdf::MAX_URDF_BYTES;
+    let scratch = Scratch::new("urdf-limit");
+    let at = padded(&scratch.0, "at_limit.urdf", &urdf, limit);
+    let model = vdc::graph::Model::from_urdf_file(&at).expect("a URDF of 64 MiB loads");
+    assert_eq!(model.dof(), 6);
+    std::fs::remove_file(&at).unwrap();
+    let over = padded(&scratch.0, "over_limit.urdf", &urdf, limit + 1);
+    assert_error(
+        &vdc(&["inspect", &over], b""),
+        &format!(
+            "{over}: cannot read the file: the file is larger than 64 MiB (the limit of a URDF file)"
+        ),
+    );
+}
+
+#[test]
+fn a_scenario_file_at_the_limit_runs_one_byte_more_is_an_error() {
+    let robot = root().join(DUAL_ARM);
+    let scenario = format!(
+        "robot = {:?}\nduration = 0.01\ncontrol_rate = 1000.0\n[joints.left_joint1]\ndesired = \"0.1 * t\"\n",
+        robot.to_str().unwrap()
+    );
+    let limit = vdc::scenario::MAX_SCENARIO_BYTES;
+    let scratch = Scratch::new("scenario-limit");
+    let out_dir = scratch.0.join("out");
+    let at = padded(&scratch.0, "at_limit.toml", &scenario, limit);
+    let out = out_dir.to_str().unwrap();
+    let run = vdc(&["simulate", &at, "--out", out, "--no-plots"], b"");
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let summary: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out_dir.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["duration"], 0.01, "{summary}");
+    std::fs::remove_file(&at).unwrap();
+    let over = padded(&scratch.0, "over_limit.toml", &scenario, limit + 1);
+    assert_error(
+        &vdc(&["simulate", &over, "--out", "unused"], b""),
+        &format!(
+            "{over}: cannot read: the file is larger than 16 MiB (the limit of a scenario file)"
+        ),
+    );
+}
+
+#[test]
+fn a_state_line_at_the_limit_is_read_one_byte_more_is_an_error() {
+    // Line 1: a state padded with blanks to exactly the limit, line 2 one byte longer; fed through a pipe
+    // in pieces, so that neither is ever whole in this process.
+    let limit = vdc::cli::json_lines::MAX_LINE_BYTES;
+    let state = r#"{"q":[0,0,0,0,0,0],"qd":[0,0,0,0,0,0],"qdd":[1,0,0,0,0,0]}"#;
+    let mut child = Command::new(env!("CARGO_BIN_EXE_vdc"))
+        .args(["dynamics", DUAL_ARM])
+        .current_dir(root())
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("the vdc binary runs");
+    let mut input = child.stdin.take().expect("stdin is piped");
+    let writer = std::thread::spawn(move || {
+        let blanks = vec![b' '; 1 << 20];
+        for length in [limit, limit + 1] {
+            let mut left = length - state.len();
+            let _ = input.write_all(b"{");
+            while left > 0 {
+                let piece = left.min(blanks.len());
+                if input.write_all(&blanks[..piece]).is_err() {
+                    return;
+                }
+                left -= piece;
+            }
+            let _ = input.write_all(&state.as_bytes()[1..]);
+            let _ = input.write_all(b"\n");
+        }
+    });
+    let out = child.wait_with_output().expect("vdc finishes");
+    writer.join().unwrap();
+    assert_error(
+        &out,
+        "<stdin>: line 2: longer than 256 MiB (the limit of one input line)",
+    );
+    let first: serde_json::Value = serde_json::from_slice(&out.stdout).expect("one result line");
+    assert!(first["tau"].is_object(), "{first}");
+}
+
 #[test]
 fn repeated_keys_in_a_state_are_errors() {
     for (name, message) in [

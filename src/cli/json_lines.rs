@@ -14,7 +14,7 @@ use serde::de::{Deserialize, Deserializer, MapAccess, SeqAccess, Visitor};
 use crate::error::{CliError, LineError};
 
 /// Longest input line accepted, in bytes (256 MiB). Generous: one state of a 20 000-joint robot with every
-/// link pose, as `vdc dynamics` writes it, is about 45 MB.
+/// link pose, as `vdc dynamics` writes it, is about 6 MB, and the tests read a line of 45 MB.
 pub const MAX_LINE_BYTES: usize = 256 << 20;
 
 /// Lines of a JSON Lines input, read with bounded memory.
