@@ -30,6 +30,20 @@ pub enum CliError {
     /// A figure could not be drawn or written.
     #[error(transparent)]
     Plot(Box<crate::report::plot::PlotError>),
+    /// A run's figures cannot be drawn: a group of joints has more joints than a figure has panels.
+    #[error(
+        "{figure}: the {joints} joints of '{group}' need {joints} panels, more than the {most} a figure holds; pass --no-plots (trajectory.csv and summary.json keep every joint)"
+    )]
+    FigureTooTall {
+        /// The figure, e.g. `tracking_arm.png`.
+        figure: String,
+        /// The arm or group of joints it draws.
+        group: String,
+        /// Its joints, one panel each.
+        joints: usize,
+        /// The most panels a figure holds.
+        most: usize,
+    },
     /// An output file or folder could not be written.
     #[error("{path}: cannot write: {source}")]
     Output {

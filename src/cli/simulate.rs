@@ -12,7 +12,7 @@ use vdc_dynamics::{Plant, SimulationSummary, VdcController, simulate};
 
 use crate::error::CliError;
 use crate::report::folder::ResultsFolder;
-use crate::report::run::{RunRecorder, summary_json};
+use crate::report::run::{RunRecorder, check_figures, summary_json};
 use crate::scenario::Scenario;
 
 /// Arguments of `vdc simulate`.
@@ -91,6 +91,9 @@ pub fn run(args: &SimulateArgs) -> Result<(), CliError> {
     )?;
     for payload in &scenario.payloads {
         plant.add_payload(payload.clone())?;
+    }
+    if !args.no_plots {
+        check_figures(&model)?;
     }
     let folder = ResultsFolder::prepare(&args.out, args.force)?;
     let recorded = record_run(

@@ -16,6 +16,20 @@ use crate::report::plot::{Chart, FigureOptions, Series, write_figure, write_figu
 /// Most samples kept per series for the figures (the CSV keeps every control step).
 const MAX_PLOT_SAMPLES: usize = 20_000;
 
+/// Most numbers kept for the figures in all (2²⁴, 128 MiB of `f64`): with many joints each series keeps
+/// fewer samples, so that the memory of a run does not grow as joints × steps (a 20 000-joint robot
+/// keeps 167 samples per series instead of 20 000, which would be 16 GB).
+const MAX_PLOT_NUMBERS: usize = 1 << 24;
+
+/// Control steps between two plot samples of a run of `steps` steps: at most [`MAX_PLOT_SAMPLES`] per
+/// series and at most [`MAX_PLOT_NUMBERS`] in all, a sample holding the time, 5 numbers per joint (`q`,
+/// `q_d` and three estimates) and 4 per arm (the tip's actual and desired x, y).
+fn plot_stride(steps: usize, joints: usize, arms: usize) -> usize {
+    let per_sample = 1 + 5 * joints + 4 * arms;
+    let samples = (MAX_PLOT_NUMBERS / per_sample).clamp(2, MAX_PLOT_SAMPLES);
+    steps.div_ceil(samples).max(1)
+}
+
 /// A group of joints drawn together: an arm, or the joints outside every arm.
 #[derive(Debug, Clone)]
 struct JointGroup {
@@ -146,6 +160,56 @@ fn units(kind: JointKind) -> (&'static str, &'static str, &'static str) {
     }
 }
 
+/// The joints drawn together, in the order of the figures: one group per arm (named after it, its tip
+/// traced), then one per hand, then the joints in no arm.
+fn joint_groups(model: &Model) -> Vec<JointGroup> {
+    let decomposition = Decomposition::new(model);
+    let mut groups = Vec::new();
+    let mut in_arm = vec![false; model.dof()];
+    // One group per arm (figures named after it, its tip traced), then one per hand.
+    for arm in decomposition.arms() {
+        for &j in arm.joints.iter().chain(&arm.hand) {
+            in_arm[j] = true;
+        }
+        groups.push(JointGroup {
+            label: arm.name.clone(),
+            joints: arm.joints.clone(),
+            tip: Some((arm.tip_body, arm.tip_frame)),
+        });
+    }
+    for arm in decomposition.arms().iter().filter(|a| !a.hand.is_empty()) {
+        groups.push(JointGroup {
+            label: format!("{}_hand", arm.name),
+            joints: arm.hand.clone(),
+            tip: None,
+        });
+    }
+    let others: Vec<usize> = (0..model.dof()).filter(|&j| !in_arm[j]).collect();
+    if !others.is_empty() {
+        groups.push(JointGroup {
+            label: "other_joints".to_string(),
+            joints: others,
+            tip: None,
+        });
+    }
+    groups
+}
+
+/// Checks, before a run, that every figure can be drawn: the tracking and error figures of a group have one
+/// panel per joint. An error names the figure and says how to run without figures.
+pub fn check_figures(model: &Model) -> Result<(), crate::error::CliError> {
+    let most = crate::report::plot::most_panels(&FigureOptions::default());
+    match joint_groups(model).iter().find(|g| g.joints.len() > most) {
+        Some(g) => Err(crate::error::CliError::FigureTooTall {
+            figure: format!("tracking_{}.png", g.label),
+            group: g.label.clone(),
+            joints: g.joints.len(),
+            most,
+        }),
+        None => Ok(()),
+    }
+}
+
 impl RunRecorder {
     /// Creates `out_dir` and `trajectory.csv` with its header.
     /// Errors name the folder or the file.
@@ -159,35 +223,7 @@ impl RunRecorder {
             move |source| crate::error::CliError::Output { path, source }
         };
         std::fs::create_dir_all(out_dir).map_err(failed(out_dir))?;
-        let decomposition = Decomposition::new(model);
-        let mut groups = Vec::new();
-        let mut in_arm = vec![false; model.dof()];
-        // One group per arm (figures named after it, its tip traced), then one per hand.
-        for arm in decomposition.arms() {
-            for &j in arm.joints.iter().chain(&arm.hand) {
-                in_arm[j] = true;
-            }
-            groups.push(JointGroup {
-                label: arm.name.clone(),
-                joints: arm.joints.clone(),
-                tip: Some((arm.tip_body, arm.tip_frame)),
-            });
-        }
-        for arm in decomposition.arms().iter().filter(|a| !a.hand.is_empty()) {
-            groups.push(JointGroup {
-                label: format!("{}_hand", arm.name),
-                joints: arm.hand.clone(),
-                tip: None,
-            });
-        }
-        let others: Vec<usize> = (0..model.dof()).filter(|&j| !in_arm[j]).collect();
-        if !others.is_empty() {
-            groups.push(JointGroup {
-                label: "other_joints".to_string(),
-                joints: others,
-                tip: None,
-            });
-        }
+        let groups = joint_groups(model);
         let csv_path = out_dir.join("trajectory.csv");
         let mut csv = BufWriter::new(File::create(&csv_path).map_err(failed(&csv_path))?);
         let mut header = String::from("t [s]");
@@ -207,7 +243,7 @@ impl RunRecorder {
             model: model.clone(),
             groups,
             csv: CsvWriter::start(csv, 1 + 5 * n),
-            stride: (periods + 1).div_ceil(MAX_PLOT_SAMPLES).max(1),
+            stride: plot_stride(periods + 1, n, arms),
             figures: true,
             time: Vec::new(),
             q: vec![Vec::new(); n],
@@ -525,6 +561,41 @@ fn stability_json(s: &vdc_dynamics::StabilityReport) -> Value {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Samples a series keeps when steps 0, stride, 2·stride, … of `steps` are recorded.
+    fn kept(steps: usize, stride: usize) -> usize {
+        (0..steps).step_by(stride).count()
+    }
+
+    #[test]
+    fn plot_samples_are_bounded_per_series_and_in_all() {
+        // Small robots keep every step up to 20 000, then every other one.
+        assert_eq!(plot_stride(1_001, 6, 2), 1);
+        assert_eq!(plot_stride(20_001, 6, 2), 2);
+        for joints in [1, 6, 1_000, 20_000, 1_000_000] {
+            for steps in [1, 1_001, 100_001, 10_000_001] {
+                let stride = plot_stride(steps, joints, 1);
+                let samples = kept(steps, stride);
+                let numbers = samples * (1 + 5 * joints + 4);
+                assert!(
+                    samples <= MAX_PLOT_SAMPLES,
+                    "{joints} joints, {steps} steps"
+                );
+                assert!(
+                    numbers <= MAX_PLOT_NUMBERS || samples <= 2,
+                    "{joints} joints, {steps} steps: {numbers} numbers"
+                );
+                // Never coarser than needed: half the allowed samples at least (or every step).
+                let allowed = (MAX_PLOT_NUMBERS / (5 + 5 * joints)).clamp(2, MAX_PLOT_SAMPLES);
+                assert!(
+                    samples >= steps.min(allowed / 2),
+                    "{joints} joints, {steps} steps"
+                );
+            }
+        }
+        // The 20 000-joint chain of the documentation: 167 samples per series.
+        assert_eq!(kept(100_001, plot_stride(100_001, 20_000, 1)), 167);
+    }
 
     #[test]
     fn a_full_disk_is_reported_by_the_csv_writer() {

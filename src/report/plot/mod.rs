@@ -153,6 +153,12 @@ pub fn write_figure(dir: &Path, stem: &str, charts: &[Chart<'_>]) -> Result<(), 
     write_figure_with(dir, stem, charts, &FigureOptions::default())
 }
 
+/// The most panels (charts stacked one above the other) a figure of `options` holds: its height is at most
+/// 16 384 pixels.
+pub fn most_panels(options: &FigureOptions) -> usize {
+    (MAX_SIDE / options.panel_height.max(MIN_PANEL_HEIGHT)) as usize
+}
+
 /// Like [`write_figure`], with an explicit figure size.
 ///
 /// Existing files of the same name are replaced.
