@@ -3,10 +3,14 @@
 //! simulator control period (control step, certificate and plant integration), and the frame kinematics
 //! (placements, Jacobians, mass centre, random configurations).
 //!
-//! A counting global allocator (this test binary's own) counts the allocations each thread makes, so
-//! the tests can run in parallel.
+//! A counting global allocator (this test binary's own) counts the allocations each thread makes, and the
+//! bytes they ask for, so the tests can run in parallel. The set-up of a closed-loop run asks for memory
+//! in proportion to the robot's size (no dense matrix of the whole robot).
 
 #![allow(unsafe_code)]
+
+#[path = "../benches/common/mod.rs"]
+mod common;
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
@@ -25,30 +29,32 @@ struct Counting;
 
 thread_local! {
     static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
+    static BYTES: Cell<usize> = const { Cell::new(0) };
 }
 
-fn count() {
-    // `try_with`: the thread-local may already be gone while a thread shuts down.
+fn count(bytes: usize) {
+    // `try_with`: the thread-locals may already be gone while a thread shuts down.
     let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
+    let _ = BYTES.try_with(|c| c.set(c.get().saturating_add(bytes)));
 }
 
 // SAFETY: every method forwards to `System` with the caller's arguments unchanged; counting touches only a
 // const-initialized thread-local `Cell`, which never allocates.
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        count();
+        count(layout.size());
         // SAFETY: forwarded as received.
         unsafe { System.alloc(layout) }
     }
 
     unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
-        count();
+        count(layout.size());
         // SAFETY: forwarded as received.
         unsafe { System.alloc_zeroed(layout) }
     }
 
     unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        count();
+        count(new_size);
         // SAFETY: forwarded as received.
         unsafe { System.realloc(ptr, layout, new_size) }
     }
@@ -67,6 +73,13 @@ fn allocations(mut f: impl FnMut()) -> usize {
     let before = ALLOCATIONS.with(Cell::get);
     f();
     ALLOCATIONS.with(Cell::get) - before
+}
+
+/// Bytes the current thread asks for while `f` runs (every allocation and reallocation, freed or not).
+fn bytes_asked(f: impl FnOnce()) -> usize {
+    let before = BYTES.with(Cell::get);
+    f();
+    BYTES.with(Cell::get) - before
 }
 
 fn root() -> &'static Path {
@@ -304,4 +317,48 @@ fn plant_with_loads_and_a_friction_law_allocates_nothing() {
     plant.advance(&tau, 1e-3, 2).unwrap();
     let count = allocations(|| plant.advance(&tau, 1e-3, 2).unwrap());
     assert_eq!(count, 0, "a plant with a friction law allocated");
+}
+
+/// Bytes asked for while setting up a closed-loop run of a generated chain of `n` links as `vdc simulate`
+/// does: the scenario read (model, derived gains), the controller, the sampled-loop check, the plant and
+/// the simulator.
+fn set_up_bytes(n: usize) -> usize {
+    let robot =
+        std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(format!("chain_{n}.urdf"));
+    std::fs::write(&robot, common::chain_urdf(n)).unwrap();
+    let text = common::scenario_toml(&robot, 0.01, "j1");
+    let file = robot.with_extension("toml");
+    bytes_asked(|| {
+        let mut scenario = Scenario::parse(&text, &file).unwrap();
+        let mut controller = VdcController::new(
+            scenario.controller_robot(),
+            scenario.controller.clone(),
+            std::mem::take(&mut scenario.trajectories),
+        )
+        .unwrap();
+        vdc::dynamics::gains::check_velocity_loop(
+            &scenario.plant,
+            &scenario.controller,
+            &scenario.initial_q,
+        )
+        .unwrap();
+        let mut plant = Plant::new(
+            scenario.plant.clone(),
+            &scenario.initial_q,
+            &scenario.initial_qd,
+        )
+        .unwrap();
+        let simulator = Simulator::new(&mut plant, &mut controller, &scenario.simulation).unwrap();
+        assert_eq!(simulator.steps_taken(), 0);
+    })
+}
+
+#[test]
+fn setting_up_a_run_asks_for_memory_in_proportion_to_the_robot() {
+    // Linear memory gives a ratio of 4 between 2 000 and 500 links; one dense n × n matrix of the robot
+    // (the eigen-decomposition the loop check once made) alone would give 16. Measured: RATIO.
+    let (small, large) = (set_up_bytes(500), set_up_bytes(2_000));
+    let ratio = large as f64 / small as f64;
+    eprintln!("set-up: {small} bytes for 500 links, {large} for 2 000 (ratio {ratio:.2})");
+    assert!(ratio < 5.0, "ratio {ratio:.2}: {small} and {large} bytes");
 }

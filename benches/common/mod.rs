@@ -1,5 +1,6 @@
 //! Robots for the benchmarks: the paper's dual arm, a 7-joint arm, a humanoid, and synthetic chains and
-//! multi-arm trees generated here as URDF text.
+//! multi-arm trees generated here as URDF text (also used by `examples/large_robot.rs` and
+//! `tests/large_robots.rs`, with a scenario that runs them).
 
 #![allow(dead_code)]
 
@@ -106,6 +107,15 @@ pub fn tree_urdf(arms: usize, joints: usize) -> String {
     }
     s.push_str("</robot>\n");
     s
+}
+
+/// A scenario running the URDF at `robot` for `duration` seconds at 1 kHz in zero gravity with the default
+/// gains: joint `moving` follows `0.2 sin(2t)` rad, every other joint holds its start at 0.
+pub fn scenario_toml(robot: &Path, duration: f64, moving: &str) -> String {
+    format!(
+        "robot = {:?}\nduration = {duration:?}\ncontrol_rate = 1000.0\ngravity = [0.0, 0.0, 0.0]\n\n[joints.{moving}]\ndesired = \"0.2 * sin(2 * t)\"\n",
+        robot.display().to_string()
+    )
 }
 
 /// A chain of `n` joints as a model.
