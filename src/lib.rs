@@ -17,9 +17,10 @@
 //! | **arms**: serial chains from the base or a branching body to a tip (a leaf, or a wrist carrying a hand) | [`Arm`](prelude::Arm), [`Decomposition::arms`](prelude::Decomposition::arms) |
 //! | generalized velocity `V = [v; ω]` and force `F = [f; m]`, linear first, in the frame | [`SpatialVector`](prelude::SpatialVector) |
 //! | the force/velocity transformation **`^A U_B`**: `^A F = ^A U_B ^B F`, `^B V = ^A U_Bᵀ ^A V` | [`Transform::u_matrix`](prelude::Transform::u_matrix), applied without the matrix by [`Transform::force_to_parent`](prelude::Transform::force_to_parent) and [`Transform::velocity_to_child`](prelude::Transform::velocity_to_child); every U-matrix of a robot at `q` from [`Decomposition::u_matrices`](prelude::Decomposition::u_matrices) |
-//! | velocities root → tips, required velocities `V_r` and `d/dt V_r` | [`graph::kinematics`] |
+//! | a joint subsystem's motion `S`, its placement `^{B_p}T_B(q)`; a fixed or floating root | [`graph::joint::CompiledJoint`], one loop body per [`graph::joint::JointClass`]; [`graph::kinematics::Root`] |
+//! | velocities root → tips, required velocities `V_r` and `d/dt V_r` | [`graph::kinematics::forward_pass`] (inverse dynamics, the controller and the floating base run it) |
 //! | a link's world placement, frame Jacobians `J` (6 × n, `[v; ω] = J q̇`), mass centre and its Jacobian | [`KinematicsWorkspace`](prelude::KinematicsWorkspace), [`JacobianFrame`](prelude::JacobianFrame), [`random_configuration`](prelude::random_configuration) |
-//! | forces tips → root, joint torques `τ = Sᵀ F`; an environment wrench at a cut | [`graph::propagation`], [`graph::external`]; on the plant and the controller, [`ExternalLoad`](prelude::ExternalLoad) ([`Plant::add_load`](prelude::Plant::add_load), [`VdcController::add_known_load`](prelude::VdcController::add_known_load)) |
+//! | forces tips → root, joint torques `τ = Sᵀ F`; an environment wrench at a cut | [`graph::propagation::back_propagate_forces`] (the same callers), [`graph::external`]; in the dynamics, [`DynamicsWorkspace::set_external_wrenches`](prelude::DynamicsWorkspace::set_external_wrenches); on the plant and the controller, [`ExternalLoad`](prelude::ExternalLoad) ([`Plant::add_load`](prelude::Plant::add_load), [`VdcController::add_known_load`](prelude::VdcController::add_known_load)) |
 //! | a body's dynamics `M d/dt V + C(ω) V + G = F*` and its linear parameterization `Y θ` (Zhu's 13 or the 10 physical parameters) | [`dynamics::rigid_body`], [`Parameterization`](prelude::Parameterization) |
 //! | joint (actuator) dynamics `I_m q̈ + f(q̇) = τ - τ_a` | [`Actuator`](prelude::Actuator), [`FrictionModel`](prelude::FrictionModel) |
 //! | the control law per subsystem: `q̇_r = q̇_d + λ(q_d - q)`, `F*_r = Y θ̂ + K(V_r - V)`, `τ = Y_a θ̂_a + k_a(q̇_r - q̇) + Sᵀ F_r` | [`VdcController`](prelude::VdcController), [`JointGains`](prelude::JointGains) (λ, k_a, K, ρ), [`ControllerSettings`](prelude::ControllerSettings) |
@@ -119,8 +120,7 @@ pub mod prelude {
         ExternalWrenches, FrictionModel, JointGains, ParameterLayout, Parameterization, Plant,
         Robot, SimulationSettings, SimulationSummary, Simulator, StabilityMonitor, StabilityReport,
         StepRecord, VdcController, WrenchFrame, body_gain_from_bandwidth, forward_dynamics,
-        forward_dynamics_with_external, inverse_dynamics, inverse_dynamics_with_external,
-        mass_matrix, simulate, trajectories_by_name,
+        inverse_dynamics, mass_matrix, simulate, trajectories_by_name,
     };
     pub use vdc_graph::{
         Arm, Body, Cut, CutSide, Decomposition, GraphError, Inertial, JacobianFrame, Joint,

@@ -11,14 +11,15 @@
 //! All buffers live in the controller; a step allocates nothing.
 
 use nalgebra::Vector3;
-use vdc_graph::kinematics::{CompiledJoint, JointClass};
+use vdc_graph::kinematics::{BodyMotion, BodyVisitor, JointRates, Root, forward_pass};
+use vdc_graph::propagation::back_propagate_forces;
 use vdc_graph::spatial::{SpatialVector, Transform, angular, spatial};
 
 use crate::actuator::coulomb_shape;
 use crate::adaptation::{BoundRule, ProjectedEstimates};
 use crate::error::DynamicsError;
 use crate::external::{ExternalLoad, ExternalWrenches};
-use crate::inverse_dynamics::{all_finite, check_joint_values, specialized};
+use crate::inverse_dynamics::{all_finite, check_joint_values};
 use crate::parameters::ParameterLayout;
 pub use crate::parameters::Parameterization;
 use crate::rigid_body::{physical_force_and_signal, zhu_force_and_signal};
@@ -371,46 +372,48 @@ impl VdcController {
             snap.qd_r[j] = d.velocity + lambda * (d.position - q[j]);
             snap.qdd_r[j] = d.acceleration + lambda * (d.velocity - qd[j]);
         }
-        // One forward pass: placements, measured V, required V_r and d/dt V_r, and each body's required
-        // net force F*_r = Y θ̂ + K (V_r - V) with its adaptation signal s = Yᵀ (V_r - V).
-        let joints = model.compiled_joints();
-        let layout = self.layout;
-        let theta = &self.parameters.estimate;
-        let root_acceleration = spatial(&(-self.robot.gravity()), &Vector3::zeros());
-        snap.placements[0] = Transform::identity();
-        snap.velocities[0] = SpatialVector::zeros();
-        snap.velocities_r[0] = SpatialVector::zeros();
-        snap.accelerations_r[0] = root_acceleration;
-        snap.forces_r[0] = SpatialVector::zeros();
-        let parameterization = self.settings.parameterization;
-        for (j, joint) in joints.iter().enumerate() {
-            let block = layout.body(j);
-            let body = BodyStep {
-                q: q[j],
-                qd: qd[j],
-                k_body: &self.settings.gains[j].k_body,
-                parameterization,
-                estimate: &theta[block.clone()],
-            };
-            specialized!(
-                joint.class,
-                required_motion(joint, j, body, snap, &mut self.s[block])
-            );
-        }
         // Known external wrenches (a measured contact force, a payload the controller is told about): the
         // environment is a driven subsystem at a cut of the body, and the driven cut of the body has to
-        // supply that much less.
-        if !self.known_loads.is_empty() {
+        // supply that much less — they enter between the two passes.
+        let known = if self.known_loads.is_empty() {
+            None
+        } else {
             self.known_wrenches.set_loads(model, q, &self.known_loads)?;
-            vdc_graph::external::subtract_external_wrenches(
-                &mut snap.forces_r,
-                self.known_wrenches.wrenches(),
-            );
-        }
-        // Backward pass: required cut forces F_r and the joints' share τ_ar = Sᵀ F_r.
-        for (j, joint) in joints.iter().enumerate().rev() {
-            snap.tau_ar[j] = specialized!(joint.class, required_force_inward(joint, j, snap));
-        }
+            Some(self.known_wrenches.wrenches())
+        };
+        // The forward pass: placements, measured V, required V_r and d/dt V_r, and each body's required
+        // net force F*_r = Y θ̂ + K (V_r - V) - F_known with its adaptation signal s = Yᵀ (V_r - V).
+        let layout = self.layout;
+        let theta = &self.parameters.estimate;
+        let root = Root::fixed(spatial(&(-self.robot.gravity()), &Vector3::zeros()));
+        let rates = JointRates {
+            q,
+            qd,
+            qd_r: &snap.qd_r,
+            qdd_r: &snap.qdd_r,
+        };
+        let mut motion = BodyMotion {
+            placements: &mut snap.placements,
+            velocities_r: &mut snap.velocities_r,
+            accelerations_r: &mut snap.accelerations_r,
+            velocities: Some(&mut snap.velocities),
+        };
+        let mut required = RequiredForces {
+            gains: &self.settings.gains,
+            layout,
+            estimates: theta,
+            signals: &mut self.s,
+            known,
+            forces_r: &mut snap.forces_r,
+        };
+        forward_pass(model, &root, rates, &mut motion, &mut required);
+        // The backward pass: required cut forces F_r and the joints' share τ_ar = Sᵀ F_r.
+        back_propagate_forces(
+            model,
+            &snap.placements,
+            &mut snap.forces_r,
+            &mut snap.tau_ar,
+        );
 
         // Joint (actuator) control and its adaptation signal.
         for j in 0..n {
@@ -489,77 +492,53 @@ impl VdcController {
     }
 }
 
-/// What one body's step needs besides the snapshot: its joint's measurement, its gains and estimates.
-struct BodyStep<'a> {
-    q: f64,
-    qd: f64,
-    k_body: &'a [f64; 6],
-    parameterization: Parameterization,
-    estimate: &'a [f64],
+/// Every body's required net force `F*_r = Y θ̂ + K (V_r - V) - F_known` and its adaptation signal
+/// `s = Yᵀ (V_r - V)`, formed as soon as the forward pass knows the body's motion. The root is not
+/// adapted: its required net force is only the known wrench on it.
+struct RequiredForces<'a> {
+    gains: &'a [JointGains],
+    layout: ParameterLayout,
+    /// Every parameter's estimate.
+    estimates: &'a [f64],
+    /// Every parameter's signal, in the same order.
+    signals: &'a mut [f64],
+    known: Option<&'a [SpatialVector]>,
+    forces_r: &'a mut [SpatialVector],
 }
 
-/// The forward pass for joint `j` of class `C`: placement, measured `V`, required `V_r` and `d/dt V_r`,
-/// and the body's required net force `F*_r = Y θ̂ + K (V_r - V)` with its signal `s = Yᵀ (V_r - V)`.
-#[inline(always)]
-fn required_motion<const C: u8>(
-    joint: &CompiledJoint,
-    j: usize,
-    body: BodyStep<'_>,
-    snap: &mut ControlSnapshot,
-    s: &mut [f64],
-) {
-    let class = JointClass::from_code(C);
-    let b = j + 1;
-    let parent = joint.parent;
-    let x = joint.placement_as(class, body.q);
-    let mut v = joint.velocity_to_child_as(class, &x, &snap.velocities[parent]);
-    joint.add_motion_as(class, &mut v, body.qd);
-    let carried = joint.velocity_to_child_as(class, &x, &snap.velocities_r[parent]);
-    let mut acceleration = joint.velocity_to_child_as(class, &x, &snap.accelerations_r[parent]);
-    joint.add_motion_as(class, &mut acceleration, snap.qdd_r[j]);
-    joint.add_motion_cross_as(class, &mut acceleration, &carried, body.qd);
-    let mut vr = carried;
-    joint.add_motion_as(class, &mut vr, snap.qd_r[j]);
-
-    let error = vr - v;
-    let k = body.k_body;
-    let damping = SpatialVector::new(
-        k[0] * error[0],
-        k[1] * error[1],
-        k[2] * error[2],
-        k[3] * error[3],
-        k[4] * error[4],
-        k[5] * error[5],
-    );
-    let model_force = match body.parameterization {
-        Parameterization::Zhu13 => {
-            zhu_force_and_signal(&angular(&v), &vr, &acceleration, body.estimate, &error, s)
+impl BodyVisitor for RequiredForces<'_> {
+    #[inline(always)]
+    fn visit(&mut self, b: usize, v: &SpatialVector, v_r: &SpatialVector, a_r: &SpatialVector) {
+        let mut force = SpatialVector::zeros();
+        if b > 0 {
+            let range = self.layout.body(b - 1);
+            let estimate = &self.estimates[range.clone()];
+            let s = &mut self.signals[range];
+            let error = v_r - v;
+            let k = &self.gains[b - 1].k_body;
+            let damping = SpatialVector::new(
+                k[0] * error[0],
+                k[1] * error[1],
+                k[2] * error[2],
+                k[3] * error[3],
+                k[4] * error[4],
+                k[5] * error[5],
+            );
+            let model_force = match self.layout.parameterization() {
+                Parameterization::Zhu13 => {
+                    zhu_force_and_signal(&angular(v), v_r, a_r, estimate, &error, s)
+                }
+                Parameterization::Physical10 => {
+                    physical_force_and_signal(v, v_r, a_r, estimate, &error, s)
+                }
+            };
+            force = model_force + damping;
         }
-        Parameterization::Physical10 => {
-            physical_force_and_signal(&v, &vr, &acceleration, body.estimate, &error, s)
+        if let Some(known) = self.known {
+            force -= known[b];
         }
-    };
-    snap.placements[b] = x;
-    snap.velocities[b] = v;
-    snap.velocities_r[b] = vr;
-    snap.accelerations_r[b] = acceleration;
-    snap.forces_r[b] = model_force + damping;
-}
-
-/// The backward pass for joint `j` of class `C`: carries the required cut force to the parent and
-/// returns the joint's share `τ_ar = Sᵀ F_r`.
-#[inline(always)]
-fn required_force_inward<const C: u8>(
-    joint: &CompiledJoint,
-    j: usize,
-    snap: &mut ControlSnapshot,
-) -> f64 {
-    let class = JointClass::from_code(C);
-    let b = j + 1;
-    let f = snap.forces_r[b];
-    let carried = joint.force_to_parent_as(class, &snap.placements[b], &f);
-    snap.forces_r[joint.parent] += carried;
-    joint.project_as(class, &f)
+        self.forces_r[b] = force;
+    }
 }
 
 /// The adaptation gain of parameter `index`: the per-parameter one when the settings have them, else the

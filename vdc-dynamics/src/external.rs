@@ -1,25 +1,28 @@
 //! External wrenches in the dynamics: a payload at the end effector, a contact force, a push — anything
 //! the environment applies to the robot's bodies.
 //!
-//! A wrench `F_e` applied to a body enters the joint-space dynamics as the generalized force `Jᵀ F_e`,
-//! which is what the force back-propagation of the wrench alone gives ([`ExternalWrenches::joint_efforts`]):
+//! A wrench `F_e` applied to a body enters the joint-space dynamics as the generalized force `Jᵀ F_e`
+//! ([`ExternalWrenches::joint_efforts`]):
 //!
 //! ```text
 //! M(q) q̈ + h(q, q̇) = τ - f(q̇) + Jᵀ F_e
 //! ```
 //!
-//! [`forward_dynamics_with_external`] and [`inverse_dynamics_with_external`] evaluate that equation both
-//! ways, and the latter also leaves the true cut forces (which now carry the wrench) in the workspace. The
-//! simulated [`crate::Plant`] holds a list of [`ExternalLoad`]s and applies them in every integration stage,
-//! and its [`crate::Plant::cut_forces`] include them. The controller knows nothing of them unless it is
-//! told ([`crate::VdcController::add_known_load`]), which is how an unknown payload is simulated.
+//! The dynamics take it where Featherstone's algorithms do, between their passes: the body's net force
+//! becomes `F* - F_e` before the backward pass of inverse dynamics, and its bias force `p - F_e` before the
+//! articulated-body pass of forward dynamics. [`DynamicsWorkspace::set_external_wrenches`] hands the
+//! wrenches to both; inverse dynamics then also leaves the true cut forces (which carry the wrenches) in
+//! the workspace. The simulated [`crate::Plant`] holds a list of [`ExternalLoad`]s and applies them in
+//! every integration stage, and its [`crate::Plant::cut_forces`] include them. The controller knows
+//! nothing of them unless it is told ([`crate::VdcController::add_known_load`]), which is how an unknown
+//! payload is simulated.
 //!
 //! Convention: a wrench is `[f; m]` (force, then moment about the frame's origin, or about the load's
 //! point of application), applied *by the environment to the robot*, as in [`vdc_graph::external`].
 //!
 //! ```
-//! use vdc_dynamics::external::{ExternalWrenches, forward_dynamics_with_external, inverse_dynamics_with_external};
-//! use vdc_dynamics::{DynamicsWorkspace, Robot};
+//! use vdc_dynamics::external::ExternalWrenches;
+//! use vdc_dynamics::{DynamicsWorkspace, Robot, forward_dynamics, inverse_dynamics};
 //! use vdc_graph::{Inertial, JointSpec, RobotBuilder, SpatialVector};
 //!
 //! let model = RobotBuilder::new("arm")
@@ -33,11 +36,12 @@
 //! let mut external = ExternalWrenches::new(robot.model());
 //! // A 2 kg payload's weight at the tool, given in world axes.
 //! external.add_world_wrench(robot.model(), "tool", &[0.3], SpatialVector::new(0.0, 0.0, -2.0 * 9.81, 0.0, 0.0, 0.0))?;
+//! ws.set_external_wrenches(external.wrenches())?;
 //! let (q, qd, tau) = ([0.3], [0.5], [1.0]);
 //! let mut qdd = [0.0];
-//! forward_dynamics_with_external(&robot, &mut ws, &q, &qd, &tau, &mut external, &mut qdd)?;
+//! forward_dynamics(&robot, &mut ws, &q, &qd, &tau, &mut qdd)?;
 //! let mut back = [0.0];
-//! inverse_dynamics_with_external(&robot, &mut ws, &q, &qd, &qdd, &mut external, &mut back)?;
+//! inverse_dynamics(&robot, &mut ws, &q, &qd, &qdd, &mut back)?;
 //! assert!((back[0] - tau[0]).abs() < 1e-12);
 //! # Ok::<(), vdc_dynamics::DynamicsError>(())
 //! ```
@@ -46,13 +50,12 @@ use nalgebra::Vector3;
 use vdc_graph::Model;
 use vdc_graph::external::{link_wrench_to_body, subtract_external_wrenches, world_wrench_to_body};
 use vdc_graph::kinematics::{update_placements, update_world_poses};
-use vdc_graph::propagation::{back_propagate_forces, joint_efforts};
+use vdc_graph::propagation::back_propagate_forces;
 use vdc_graph::spatial::{SpatialVector, Transform, angular, linear, spatial};
 
 use crate::error::DynamicsError;
-use crate::forward_dynamics::forward_dynamics;
-use crate::inverse_dynamics::{DynamicsWorkspace, inverse_dynamics};
-use crate::robot::Robot;
+#[cfg(doc)]
+use crate::inverse_dynamics::DynamicsWorkspace;
 
 /// The axes in which an [`ExternalLoad`]'s components are given. Default: [`WrenchFrame::Link`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -242,7 +245,6 @@ pub struct ExternalWrenches {
     placements: Vec<Transform>,
     world: Vec<Transform>,
     efforts: Vec<f64>,
-    adjusted: Vec<f64>,
 }
 
 impl ExternalWrenches {
@@ -255,7 +257,6 @@ impl ExternalWrenches {
             placements: vec![Transform::identity(); nb],
             world: vec![Transform::identity(); nb],
             efforts: vec![0.0; model.dof()],
-            adjusted: vec![0.0; model.dof()],
         }
     }
 
@@ -383,17 +384,16 @@ impl ExternalWrenches {
     }
 
     /// `Jᵀ F_e` at configuration `q`: the joint efforts the wrenches produce, i.e. the efforts of the
-    /// force back-propagation of the wrenches alone. Allocates nothing.
+    /// backward pass of the wrenches alone (for analysis: the dynamics take the wrenches between their
+    /// passes instead). Allocates nothing.
     pub fn joint_efforts(&mut self, model: &Model, q: &[f64]) -> Result<&[f64], DynamicsError> {
         self.check_fits(model)?;
         model.check_len("q", q.len())?;
         update_placements(model, q, &mut self.placements);
         self.forces.fill(SpatialVector::zeros());
         subtract_external_wrenches(&mut self.forces, &self.wrenches);
-        back_propagate_forces(model, &self.placements, &mut self.forces);
-        joint_efforts(model, &self.forces, &mut self.efforts);
-        // The back-propagation of -F_e gives -Jᵀ F_e: flip the efforts. `forces` keeps the cut forces of
-        // -F_e alone, the share an inverse dynamics adds to the cut forces of the motion.
+        back_propagate_forces(model, &self.placements, &mut self.forces, &mut self.efforts);
+        // The backward pass of -F_e gives -Jᵀ F_e: flip the efforts.
         for e in &mut self.efforts {
             *e = -*e;
         }
@@ -401,69 +401,12 @@ impl ExternalWrenches {
     }
 }
 
-/// [`forward_dynamics`] with wrenches applied to the bodies: the accelerations produced by efforts `tau`
-/// and the wrenches in `external` at state `(q, qd)`. Allocates nothing.
-pub fn forward_dynamics_with_external(
-    robot: &Robot,
-    ws: &mut DynamicsWorkspace,
-    q: &[f64],
-    qd: &[f64],
-    tau: &[f64],
-    external: &mut ExternalWrenches,
-    qdd: &mut [f64],
-) -> Result<(), DynamicsError> {
-    robot.check_joint_values("q", q)?;
-    robot.check_joint_values("tau", tau)?;
-    external.joint_efforts(robot.model(), q)?;
-    let ExternalWrenches {
-        efforts, adjusted, ..
-    } = external;
-    for ((a, t), e) in adjusted.iter_mut().zip(tau).zip(efforts.iter()) {
-        *a = t + e;
-    }
-    forward_dynamics(robot, ws, q, qd, adjusted, qdd)
-}
-
-/// [`inverse_dynamics`] with wrenches applied to the bodies: the efforts that, together with the
-/// wrenches in `external`, produce accelerations `qdd` at state `(q, qd)`. Afterwards `ws.forces` holds the
-/// true cut forces `^{B}F`, which carry the wrenches. Allocates nothing.
-pub fn inverse_dynamics_with_external(
-    robot: &Robot,
-    ws: &mut DynamicsWorkspace,
-    q: &[f64],
-    qd: &[f64],
-    qdd: &[f64],
-    external: &mut ExternalWrenches,
-    tau: &mut [f64],
-) -> Result<(), DynamicsError> {
-    inverse_dynamics(robot, ws, q, qd, qdd, tau)?;
-    subtract_cut_forces(robot, ws, q, external, tau)
-}
-
-/// After an inverse dynamics at `q`: removes the wrenches' share from the cut forces in `ws` and, when
-/// given, from the efforts.
-pub(crate) fn subtract_cut_forces(
-    robot: &Robot,
-    ws: &mut DynamicsWorkspace,
-    q: &[f64],
-    external: &mut ExternalWrenches,
-    tau: &mut [f64],
-) -> Result<(), DynamicsError> {
-    let efforts = external.joint_efforts(robot.model(), q)?;
-    for (t, e) in tau.iter_mut().zip(efforts) {
-        *t -= e;
-    }
-    // `external.forces` holds the back-propagation of -F_e: the wrenches' share of the cut forces.
-    for (f, share) in ws.forces.iter_mut().zip(&external.forces) {
-        *f += share;
-    }
-    Ok(())
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::Actuator;
+    use crate::forward_dynamics::forward_dynamics;
+    use crate::inverse_dynamics::{DynamicsWorkspace, inverse_dynamics};
+    use crate::{Actuator, Robot};
     use approx::assert_relative_eq;
     use vdc_graph::{Inertial, JointSpec, RobotBuilder};
 
@@ -554,19 +497,27 @@ mod tests {
             )
             .unwrap();
         let tau = [1.0, -2.0, 5.0, 0.3];
-        let mut qdd = [0.0; 4];
-        forward_dynamics_with_external(&robot, &mut ws, &Q, &QD, &tau, &mut external, &mut qdd)
-            .unwrap();
         let mut plain = [0.0; 4];
         forward_dynamics(&robot, &mut ws, &Q, &QD, &tau, &mut plain).unwrap();
+        let mut qdd = [0.0; 4];
+        ws.set_external_wrenches(external.wrenches()).unwrap();
+        forward_dynamics(&robot, &mut ws, &Q, &QD, &tau, &mut qdd).unwrap();
         assert!(
             (0..4).any(|j| (qdd[j] - plain[j]).abs() > 1e-3),
             "the wrench changes the motion"
         );
         let mut back = [0.0; 4];
-        inverse_dynamics_with_external(&robot, &mut ws, &Q, &QD, &qdd, &mut external, &mut back)
-            .unwrap();
+        inverse_dynamics(&robot, &mut ws, &Q, &QD, &qdd, &mut back).unwrap();
         assert_relative_eq!(back.as_slice(), tau.as_slice(), epsilon = 1e-10);
+        // The wrenches enter as Jᵀ F_e: the plain inverse dynamics of the same motion differs by it.
+        let efforts = external.joint_efforts(robot.model(), &Q).unwrap().to_vec();
+        ws.clear_external_wrenches();
+        let mut unloaded = [0.0; 4];
+        inverse_dynamics(&robot, &mut ws, &Q, &QD, &qdd, &mut unloaded).unwrap();
+        for j in 0..4 {
+            // Measured: 8.9e-16 at most.
+            assert_relative_eq!(unloaded[j] - efforts[j], tau[j], epsilon = 3e-15);
+        }
     }
 
     /// The external efforts are Jᵀ F: their power equals the wrench's power on the body velocity.

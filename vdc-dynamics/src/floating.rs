@@ -1,17 +1,23 @@
 //! Dynamics with a floating base: the root body is free in space (a space robot's platform, a humanoid's
 //! pelvis) instead of welded to the world.
 //!
-//! The base is the root body {B_0} with `S = I_6` relative to the world (theory note §7.1). Its state is
+//! The base is the root body {B_0}, whose joint to the world is one more joint class: free, with
+//! `S = I_6` (theory note §7.1). It shares every pass with a fixed base — the forward pass starts from the
+//! base's velocity and acceleration instead of rest, the backward pass ends with the base's six efforts
+//! in `^{B_0}F`, and the articulated-body algorithm lets the base collect its subtree. Its state is
 //! its world pose and its generalized velocity `^{B_0}V = [v; ω]` in its own frame; its acceleration is
 //! `d/dt ^{B_0}V` (the same convention as every other body). The six base "efforts" are the wrench
 //! `^{B_0}F` that the world (thrusters, reaction wheels, contacts) exerts on the base, in the base frame:
 //! zero for a free-floating robot. Joint coordinates and everything else are as for a fixed base; the
 //! floating base is chosen here, through the API, never by a URDF `floating` joint.
 
-use nalgebra::{Matrix6, Vector3};
-use vdc_graph::spatial::{SpatialVector, Transform, angular, force_cross, motion_cross, spatial};
+use nalgebra::Vector3;
+use vdc_graph::kinematics::Root;
+use vdc_graph::spatial::{SpatialVector, Transform, spatial};
 
 use crate::error::DynamicsError;
+use crate::forward_dynamics::{accelerate_all, articulate};
+use crate::inverse_dynamics::{DynamicsWorkspace, check_joint_values, check_output, newton_euler};
 use crate::robot::Robot;
 
 /// Pose and velocity of a floating base.
@@ -25,46 +31,28 @@ pub struct BaseState {
     pub velocity: SpatialVector,
 }
 
-/// Preallocated buffers of the floating-base algorithms.
+/// Preallocated buffers of the floating-base algorithms: those of a fixed base.
 #[derive(Debug, Clone)]
 pub struct FloatingWorkspace {
-    placements: Vec<Transform>,
-    velocities: Vec<SpatialVector>,
-    accelerations: Vec<SpatialVector>,
-    forces: Vec<SpatialVector>,
-    coriolis: Vec<SpatialVector>,
-    articulated: Vec<Matrix6<f64>>,
-    inertia_axis: Vec<SpatialVector>,
-    joint_inertia: Vec<f64>,
-    joint_residual: Vec<f64>,
+    ws: DynamicsWorkspace,
 }
 
 impl FloatingWorkspace {
     /// Buffers sized for `robot`.
     pub fn new(robot: &Robot) -> FloatingWorkspace {
-        let nb = robot.model().bodies().len();
-        let n = robot.dof();
         FloatingWorkspace {
-            placements: vec![Transform::identity(); nb],
-            velocities: vec![SpatialVector::zeros(); nb],
-            accelerations: vec![SpatialVector::zeros(); nb],
-            forces: vec![SpatialVector::zeros(); nb],
-            coriolis: vec![SpatialVector::zeros(); nb],
-            articulated: vec![Matrix6::zeros(); nb],
-            inertia_axis: vec![SpatialVector::zeros(); nb],
-            joint_inertia: vec![0.0; n],
-            joint_residual: vec![0.0; n],
+            ws: DynamicsWorkspace::new(robot),
         }
     }
 
     /// Body velocities of the last call, per body in its frame.
     pub fn velocities(&self) -> &[SpatialVector] {
-        &self.velocities
+        &self.ws.velocities
     }
 
     /// Cut forces of the last inverse-dynamics call (`^{B}F` per body; the root's is the base wrench).
     pub fn forces(&self) -> &[SpatialVector] {
-        &self.forces
+        &self.ws.forces
     }
 }
 
@@ -106,6 +94,7 @@ fn check_vector(what: &str, v: &SpatialVector) -> Result<(), DynamicsError> {
 
 /// Inverse dynamics with a floating base: from the base state and acceleration and the joint state and
 /// accelerations, the base wrench (in the base frame, moment about its origin) and the joint efforts.
+/// The recursive Newton–Euler algorithm of a fixed base, started from the base's motion.
 #[allow(clippy::too_many_arguments)]
 pub fn floating_inverse_dynamics(
     robot: &Robot,
@@ -120,46 +109,17 @@ pub fn floating_inverse_dynamics(
 ) -> Result<(), DynamicsError> {
     check_base(base)?;
     check_vector("base acceleration", base_acceleration)?;
-    robot.check_joint_values("q", q)?;
-    robot.check_joint_values("qd", qd)?;
-    robot.check_joint_values("qdd", qdd)?;
-    if tau.len() != robot.dof() {
-        return Err(DynamicsError::WrongLength {
-            what: "tau",
-            expected: robot.dof(),
-            found: tau.len(),
-        });
-    }
-    let model = robot.model();
-    ws.velocities[0] = base.velocity;
-    ws.accelerations[0] = base_acceleration + gravity_in_base(robot, base);
-    for (j, joint) in model.joints().iter().enumerate() {
-        let b = joint.child_body;
-        let p = joint.parent_body;
-        let x = joint.placement_at(q[j]);
-        ws.placements[b] = x;
-        let carried = x.velocity_to_child(&ws.velocities[p]);
-        let joint_velocity = joint.motion_subspace * qd[j];
-        ws.velocities[b] = carried + joint_velocity;
-        ws.accelerations[b] = x.velocity_to_child(&ws.accelerations[p])
-            + joint.motion_subspace * qdd[j]
-            + motion_cross(&carried, &joint_velocity);
-    }
-    for (b, inertia) in robot.inertias().iter().enumerate() {
-        let v = &ws.velocities[b];
-        ws.forces[b] = inertia.net_force(&angular(v), v, &ws.accelerations[b]);
-    }
-    for joint in model.joints().iter().rev() {
-        let carried = ws.placements[joint.child_body].force_to_parent(&ws.forces[joint.child_body]);
-        ws.forces[joint.parent_body] += carried;
-    }
-    *base_wrench = ws.forces[0];
-    for (j, joint) in model.joints().iter().enumerate() {
-        let actuator = &robot.actuators()[j];
-        tau[j] = joint.motion_subspace.dot(&ws.forces[joint.child_body])
-            + actuator.rotor_inertia * qdd[j]
-            + actuator.friction(qd[j]);
-    }
+    check_joint_values(robot, "q", q)?;
+    check_joint_values(robot, "qd", qd)?;
+    check_joint_values(robot, "qdd", qdd)?;
+    check_output(robot, "tau", tau)?;
+    ws.ws.check_fits(robot)?;
+    let root = Root {
+        velocity: base.velocity,
+        acceleration: base_acceleration + gravity_in_base(robot, base),
+    };
+    newton_euler(robot, &mut ws.ws, &root, q, qd, qdd, tau);
+    *base_wrench = ws.ws.forces[0];
     Ok(())
 }
 
@@ -179,62 +139,15 @@ pub fn floating_forward_dynamics(
 ) -> Result<(), DynamicsError> {
     check_base(base)?;
     check_vector("base wrench", base_wrench)?;
-    robot.check_joint_values("q", q)?;
-    robot.check_joint_values("qd", qd)?;
-    robot.check_joint_values("tau", tau)?;
-    if qdd.len() != robot.dof() {
-        return Err(DynamicsError::WrongLength {
-            what: "qdd",
-            expected: robot.dof(),
-            found: qdd.len(),
-        });
-    }
-    let model = robot.model();
-    let joints = model.joints();
-    ws.velocities[0] = base.velocity;
-    ws.articulated[0] = robot.inertia_matrices()[0];
-    ws.forces[0] = force_cross(
-        &base.velocity,
-        &robot.inertias()[0].momentum(&base.velocity),
-    );
-    for (j, joint) in joints.iter().enumerate() {
-        let b = joint.child_body;
-        let x = joint.placement_at(q[j]);
-        ws.placements[b] = x;
-        let carried = x.velocity_to_child(&ws.velocities[joint.parent_body]);
-        let joint_velocity = joint.motion_subspace * qd[j];
-        let v = carried + joint_velocity;
-        ws.velocities[b] = v;
-        ws.coriolis[b] = motion_cross(&carried, &joint_velocity);
-        ws.articulated[b] = robot.inertia_matrices()[b];
-        // `forces` holds the articulated bias force during this algorithm.
-        ws.forces[b] = force_cross(&v, &robot.inertias()[b].momentum(&v));
-    }
-    for (j, joint) in joints.iter().enumerate().rev() {
-        let b = joint.child_body;
-        let s = &joint.motion_subspace;
-        let actuator = &robot.actuators()[j];
-        let ia = ws.articulated[b];
-        let u = ia * s;
-        let d = s.dot(&u) + actuator.rotor_inertia;
-        if d <= 0.0 || !d.is_finite() {
-            return Err(DynamicsError::SingularInertia {
-                joint: joint.name.clone(),
-            });
-        }
-        let residual = tau[j] - actuator.friction(qd[j]) - s.dot(&ws.forces[b]);
-        ws.inertia_axis[b] = u;
-        ws.joint_inertia[j] = d;
-        ws.joint_residual[j] = residual;
-        let reduced = ia - u * u.transpose() / d;
-        let reduced_bias = ws.forces[b] + reduced * ws.coriolis[b] + u * (residual / d);
-        let carry = ws.placements[b].u_matrix();
-        let p = joint.parent_body;
-        ws.articulated[p] += carry * reduced * carry.transpose();
-        ws.forces[p] += ws.placements[b].force_to_parent(&reduced_bias);
-    }
+    check_joint_values(robot, "q", q)?;
+    check_joint_values(robot, "qd", qd)?;
+    check_joint_values(robot, "tau", tau)?;
+    check_output(robot, "qdd", qdd)?;
+    ws.ws.check_fits(robot)?;
+    let ws = &mut ws.ws;
+    articulate(robot, ws, Some(&base.velocity), q, qd, tau, 0.0)?;
     // The root: I_A a' = F - p_A, with a' the acceleration offset by gravity ([g; 0] folded in).
-    let Some(cholesky) = ws.articulated[0].cholesky() else {
+    let Some(cholesky) = ws.articulated[0].to_matrix().cholesky() else {
         return Err(DynamicsError::InvalidParameter {
             what: "floating base".to_string(),
             message:
@@ -242,17 +155,10 @@ pub fn floating_forward_dynamics(
                     .to_string(),
         });
     };
-    let root_acceleration = cholesky.solve(&(base_wrench - ws.forces[0]));
+    let root_acceleration = cholesky.solve(&(base_wrench - ws.bias[0]));
     *base_acceleration = root_acceleration - gravity_in_base(robot, base);
     ws.accelerations[0] = root_acceleration;
-    for (j, joint) in joints.iter().enumerate() {
-        let b = joint.child_body;
-        let a = ws.placements[b].velocity_to_child(&ws.accelerations[joint.parent_body])
-            + ws.coriolis[b];
-        let acc = (ws.joint_residual[j] - ws.inertia_axis[b].dot(&a)) / ws.joint_inertia[j];
-        qdd[j] = acc;
-        ws.accelerations[b] = a + joint.motion_subspace * acc;
-    }
+    accelerate_all(robot, ws, qdd);
     Ok(())
 }
 

@@ -7,15 +7,16 @@
 //! parent body (`U I Uᵀ`) is done as a rotation of each block followed by the translation's cross
 //! products, never as 6×6 products.
 
-use nalgebra::{Matrix3, Vector3};
-use vdc_graph::kinematics::{CompiledJoint, JointClass};
+use nalgebra::{Matrix3, Matrix6, Vector3};
+use vdc_graph::joint::{CompiledJoint, JointClass};
 use vdc_graph::spatial::{SpatialVector, Transform, angular, linear, spatial};
+use vdc_graph::specialized;
 
 use crate::actuator::Actuator;
 use crate::error::DynamicsError;
 use crate::inverse_dynamics::{
     DynamicsWorkspace, check_joint_values, check_output, friction, friction_slope,
-    root_acceleration, specialized,
+    root_acceleration,
 };
 use crate::rigid_body::RigidBodyInertia;
 use crate::robot::Robot;
@@ -43,7 +44,6 @@ impl Symmetric3 {
         }
     }
 
-    #[cfg(test)]
     fn to_matrix(self) -> Matrix3<f64> {
         Matrix3::new(
             self.xx, self.xy, self.xz, self.xy, self.yy, self.yz, self.xz, self.yz, self.zz,
@@ -179,7 +179,7 @@ impl Default for ArticulatedInertia {
 }
 
 impl ArticulatedInertia {
-    /// Becomes the rigid body's `M_A`, in place.
+    /// Becomes the rigid body's `M_A = [[m I, -(h×)], [(h×), I_O]]`, in place.
     #[inline(always)]
     fn set_rigid(&mut self, inertia: &RigidBodyInertia) {
         let m = inertia.mass;
@@ -197,24 +197,17 @@ impl ArticulatedInertia {
         self.c = Symmetric3::from_matrix(io);
     }
 
-    /// A rigid body's `M_A = [[m I, -(h×)], [(h×), I_O]]`.
-    #[cfg(test)]
-    fn rigid(inertia: &RigidBodyInertia) -> Self {
-        let m = inertia.mass;
-        let h = inertia.first_moment;
-        let io = &inertia.inertia_origin;
-        Self {
-            a: Symmetric3 {
-                xx: m,
-                yy: m,
-                zz: m,
-                xy: 0.0,
-                xz: 0.0,
-                yz: 0.0,
-            },
-            b: Matrix3::new(0.0, h.z, -h.y, -h.z, 0.0, h.x, h.y, -h.x, 0.0),
-            c: Symmetric3::from_matrix(io),
-        }
+    /// The full 6×6 matrix.
+    pub(crate) fn to_matrix(self) -> Matrix6<f64> {
+        let mut m = Matrix6::zeros();
+        m.fixed_view_mut::<3, 3>(0, 0)
+            .copy_from(&self.a.to_matrix());
+        m.fixed_view_mut::<3, 3>(0, 3).copy_from(&self.b);
+        m.fixed_view_mut::<3, 3>(3, 0)
+            .copy_from(&self.b.transpose());
+        m.fixed_view_mut::<3, 3>(3, 3)
+            .copy_from(&self.c.to_matrix());
+        m
     }
 
     /// `I x`.
@@ -367,37 +360,69 @@ pub fn forward_dynamics_implicit(
     check_joint_values(robot, "tau", tau)?;
     check_output(robot, "qdd", qdd)?;
     ws.check_fits(robot)?;
+    articulate(robot, ws, None, q, qd, tau, h)?;
+    ws.accelerations[0] = root_acceleration(robot);
+    accelerate_all(robot, ws, qdd);
+    Ok(())
+}
+
+/// Passes 1 and 2 of the articulated-body algorithm on checked input: root to tips, placements,
+/// velocities, velocity-product accelerations and bias forces `p = V ×* (M V) - F_e`; tips to root,
+/// articulated inertias and bias forces. The root is welded to the world (`floating: None`) or free
+/// (6 DoF, `S = I₆`) and moving with `^{B_0}V = floating`; a floating root collects its whole subtree's.
+pub(crate) fn articulate(
+    robot: &Robot,
+    ws: &mut DynamicsWorkspace,
+    floating: Option<&SpatialVector>,
+    q: &[f64],
+    qd: &[f64],
+    tau: &[f64],
+    h: f64,
+) -> Result<(), DynamicsError> {
     let joints = robot.model().compiled_joints();
     let inertias = robot.inertias();
     let actuators = robot.actuators();
-
-    // Pass 1, root to tips: placements, velocities, velocity-product accelerations, bias forces.
     ws.placements[0] = Transform::identity();
-    ws.velocities[0] = SpatialVector::zeros();
+    ws.velocities[0] = floating.copied().unwrap_or_else(SpatialVector::zeros);
+    if let Some(velocity) = floating {
+        ws.bias[0] = inertias[0].bias_force(velocity);
+        ws.articulated[0].set_rigid(&inertias[0]);
+    }
     for (j, joint) in joints.iter().enumerate() {
         specialized!(
             joint.class,
             outward(joint, j, &inertias[j + 1], q[j], qd[j], ws)
         );
     }
-    // Pass 2, tips to root: articulated inertias and bias forces.
+    if ws.loaded {
+        for (bias, external) in ws.bias.iter_mut().zip(&ws.external) {
+            *bias -= external;
+        }
+    }
     for (j, joint) in joints.iter().enumerate().rev() {
-        let d = specialized!(
-            joint.class,
-            inward(joint, j, &actuators[j], tau[j], qd[j], h, ws)
-        );
+        let step = JointStep {
+            actuator: &actuators[j],
+            tau: tau[j],
+            qd: qd[j],
+            h,
+            floating: floating.is_some(),
+        };
+        let d = specialized!(joint.class, inward(joint, j, step, ws));
         if d <= 0.0 || !d.is_finite() {
             return Err(DynamicsError::SingularInertia {
                 joint: robot.model().joints()[j].name.clone(),
             });
         }
     }
-    // Pass 3, root to tips: accelerations.
-    ws.accelerations[0] = root_acceleration(robot);
-    for (j, joint) in joints.iter().enumerate() {
+    Ok(())
+}
+
+/// Pass 3 of the articulated-body algorithm, root to tips, from the root's acceleration in
+/// `ws.accelerations[0]`: every joint's acceleration.
+pub(crate) fn accelerate_all(robot: &Robot, ws: &mut DynamicsWorkspace, qdd: &mut [f64]) {
+    for (j, joint) in robot.model().compiled_joints().iter().enumerate() {
         qdd[j] = specialized!(joint.class, accelerate(joint, j, ws));
     }
-    Ok(())
 }
 
 /// The effective inertia `D_j = S_jᵀ I^A_j S_j + I_m,j` of every joint at configuration `q`: what the joint's
@@ -490,18 +515,32 @@ fn outward<const C: u8>(
     ws.articulated[b].set_rigid(inertia);
 }
 
+/// What pass 2 reads of joint `j` besides the workspace: its actuator, effort and rate, the implicit
+/// friction's step, and whether the root collects the articulated inertias (a floating base).
+struct JointStep<'a> {
+    actuator: &'a Actuator,
+    tau: f64,
+    qd: f64,
+    h: f64,
+    floating: bool,
+}
+
 /// Pass 2 for joint `j` of class `C`; returns the joint's articulated inertia about its axis, which the
 /// caller checks (a singular one leaves the parent untouched).
 #[inline(always)]
 fn inward<const C: u8>(
     joint: &CompiledJoint,
     j: usize,
-    actuator: &Actuator,
-    tau: f64,
-    qd: f64,
-    h: f64,
+    step: JointStep<'_>,
     ws: &mut DynamicsWorkspace,
 ) -> f64 {
+    let JointStep {
+        actuator,
+        tau,
+        qd,
+        h,
+        floating,
+    } = step;
     let class = JointClass::from_code(C);
     let b = j + 1;
     // The parent comes before its children in the depth-first order.
@@ -520,7 +559,7 @@ fn inward<const C: u8>(
     ws.joint_inertia[j] = d;
     ws.joint_residual[j] = residual;
     let p = joint.parent;
-    if p == 0 {
+    if p == 0 && !floating {
         return d; // the root is welded to the world: nothing accumulates on it.
     }
     let d_inv = 1.0 / d;
@@ -551,17 +590,11 @@ fn accelerate<const C: u8>(joint: &CompiledJoint, j: usize, ws: &mut DynamicsWor
 mod tests {
     use super::*;
     use approx::assert_relative_eq;
-    use nalgebra::{Matrix6, Rotation3};
+    use nalgebra::Rotation3;
     use vdc_graph::Inertial;
-    use vdc_graph::kinematics::JointMotion;
 
     fn matrix(i: &ArticulatedInertia) -> Matrix6<f64> {
-        let mut m = Matrix6::zeros();
-        m.fixed_view_mut::<3, 3>(0, 0).copy_from(&i.a.to_matrix());
-        m.fixed_view_mut::<3, 3>(0, 3).copy_from(&i.b);
-        m.fixed_view_mut::<3, 3>(3, 0).copy_from(&i.b.transpose());
-        m.fixed_view_mut::<3, 3>(3, 3).copy_from(&i.c.to_matrix());
-        m
+        i.to_matrix()
     }
 
     fn sample() -> ArticulatedInertia {
@@ -570,7 +603,8 @@ mod tests {
             com: Vector3::new(0.1, -0.05, 0.2),
             inertia: Matrix3::new(0.3, 0.02, -0.01, 0.02, 0.25, 0.03, -0.01, 0.03, 0.2),
         });
-        let mut i = ArticulatedInertia::rigid(&body);
+        let mut i = ArticulatedInertia::default();
+        i.set_rigid(&body);
         // Make it a general articulated inertia (A no longer m·I).
         let u = SpatialVector::new(0.3, -0.2, 0.5, 0.1, 0.7, -0.4);
         i.reduce(&u, &(u * 0.4));
@@ -584,11 +618,9 @@ mod tests {
             com: Vector3::new(0.1, -0.05, 0.2),
             inertia: Matrix3::new(0.3, 0.02, -0.01, 0.02, 0.25, 0.03, -0.01, 0.03, 0.2),
         });
-        assert_relative_eq!(
-            matrix(&ArticulatedInertia::rigid(&body)),
-            body.matrix(),
-            epsilon = 1e-15
-        );
+        let mut rigid = ArticulatedInertia::default();
+        rigid.set_rigid(&body);
+        assert_relative_eq!(matrix(&rigid), body.matrix(), epsilon = 1e-15);
         let i = sample();
         let x = SpatialVector::new(0.4, 1.1, -0.6, 0.2, -0.9, 0.3);
         assert_relative_eq!(i.mul(&x), matrix(&i) * x, epsilon = 1e-14);
@@ -610,11 +642,12 @@ mod tests {
             let joint = CompiledJoint {
                 parent: 0,
                 placement: Transform::translation(Vector3::new(0.3, -0.2, 0.5)),
-                motion: JointMotion::RevoluteAligned { axis, sign: -1.0 },
-                unrotated: true,
                 class: JointClass::from_code(axis as u8),
                 sign: -1.0,
                 axis: -Vector3::ith(axis, 1.0),
+                direction: -Vector3::ith(axis, 1.0),
+                sin_term: Matrix3::zeros(),
+                versine_term: Matrix3::zeros(),
             };
             let x = joint.placement_at(0.7);
             let u = x.u_matrix();

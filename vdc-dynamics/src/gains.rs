@@ -37,8 +37,8 @@
 //! plant and to the controller's model alike, and says so. Its gains then follow from that floor, so it
 //! is neither a division by zero nor a loop faster than the rest.
 
-use vdc_graph::kinematics::{propagate_velocities, update_placements};
-use vdc_graph::propagation::{back_propagate_forces, joint_efforts};
+use vdc_graph::kinematics::{BodyMotion, BodyVisitor, JointRates, Root, forward_pass};
+use vdc_graph::propagation::back_propagate_forces;
 use vdc_graph::spatial::{SpatialVector, Transform};
 
 use crate::actuator::Actuator;
@@ -470,8 +470,24 @@ struct LoopOperator<'a> {
     rest: Vec<f64>,
     placements: Vec<Transform>,
     velocities: Vec<SpatialVector>,
+    accelerations: Vec<SpatialVector>,
     forces: Vec<SpatialVector>,
     efforts: Vec<f64>,
+}
+
+/// The body damping forces `F_b = K_b V_b` of the velocities `V = J x`.
+struct BodyDamping<'a> {
+    gains: &'a [JointGains],
+    forces: &'a mut [SpatialVector],
+}
+
+impl BodyVisitor for BodyDamping<'_> {
+    fn visit(&mut self, b: usize, v: &SpatialVector, _: &SpatialVector, _: &SpatialVector) {
+        self.forces[b] = match b.checked_sub(1) {
+            Some(j) => SpatialVector::from_fn(|i, _| self.gains[j].k_body[i] * v[i]),
+            None => SpatialVector::zeros(),
+        };
+    }
 }
 
 impl<'a> LoopOperator<'a> {
@@ -488,38 +504,51 @@ impl<'a> LoopOperator<'a> {
             let rotor_only = Actuator::with_armature(actuator.rotor_inertia);
             inertial = inertial.with_actuator(&joint.name, rotor_only)?;
         }
-        let mut placements = vec![Transform::identity(); nb];
-        update_placements(model, q, &mut placements);
         Ok(LoopOperator {
             settings,
             ws: DynamicsWorkspace::new(&inertial),
             inertial,
             q: q.to_vec(),
             rest: vec![0.0; n],
-            placements,
+            placements: vec![Transform::identity(); nb],
             velocities: vec![SpatialVector::zeros(); nb],
+            accelerations: vec![SpatialVector::zeros(); nb],
             forces: vec![SpatialVector::zeros(); nb],
             efforts: vec![0.0; n],
         })
     }
 
-    /// `y = D x = Σ_b J_bᵀ K_b J_b x + diag(k_a) x`.
+    /// The body velocities `V = J x` at the operator's configuration (the forward pass at rates `x`),
+    /// with `visitor` at every body.
+    fn velocities_at(&mut self, x: &[f64], visitor: &mut impl BodyVisitor) {
+        let rates = JointRates {
+            q: &self.q,
+            qd: x,
+            qd_r: x,
+            qdd_r: &self.rest,
+        };
+        let mut motion = BodyMotion {
+            placements: &mut self.placements,
+            velocities_r: &mut self.velocities,
+            accelerations_r: &mut self.accelerations,
+            velocities: None,
+        };
+        let root = Root::fixed(SpatialVector::zeros());
+        forward_pass(self.inertial.model(), &root, rates, &mut motion, visitor);
+    }
+
+    /// `y = D x = Σ_b J_bᵀ K_b J_b x + diag(k_a) x`: the forward pass at rates `x`, the body damping
+    /// forces `K_b V_b`, the backward pass.
     fn damping_times(&mut self, x: &[f64], y: &mut [f64]) {
+        let mut forces = std::mem::take(&mut self.forces);
+        let mut damping = BodyDamping {
+            gains: &self.settings.gains,
+            forces: &mut forces,
+        };
+        self.velocities_at(x, &mut damping);
+        self.forces = forces;
         let model = self.inertial.model();
-        propagate_velocities(model, &self.placements, x, &mut self.velocities);
-        self.forces[0] = SpatialVector::zeros();
-        for (b, (f, v)) in self
-            .forces
-            .iter_mut()
-            .zip(&self.velocities)
-            .enumerate()
-            .skip(1)
-        {
-            let k = &self.settings.gains[b - 1].k_body;
-            *f = SpatialVector::from_fn(|i, _| k[i] * v[i]);
-        }
-        back_propagate_forces(model, &self.placements, &mut self.forces);
-        joint_efforts(model, &self.forces, &mut self.efforts);
+        back_propagate_forces(model, &self.placements, &mut self.forces, &mut self.efforts);
         for (j, out) in y.iter_mut().enumerate() {
             *out = self.efforts[j] + self.settings.gains[j].k_joint * x[j];
         }
@@ -532,8 +561,7 @@ impl<'a> LoopOperator<'a> {
 
     /// The joint gain or the body gain with the largest share of `xᵀ D x`.
     fn largest_share(&mut self, x: &[f64]) -> (Option<usize>, Option<usize>) {
-        let model = self.inertial.model();
-        propagate_velocities(model, &self.placements, x, &mut self.velocities);
+        self.velocities_at(x, &mut ());
         let mut best = (0.0, None, None);
         for (b, v) in self.velocities.iter().enumerate().skip(1) {
             let k = &self.settings.gains[b - 1].k_body;

@@ -5,7 +5,8 @@
 //! it is checked against an independent implementation.
 
 use nalgebra::DMatrix;
-use vdc_graph::kinematics::{CompiledJoint, JointClass};
+use vdc_graph::kinematics::{BodyMotion, BodyVisitor, JointRates, Root, forward_pass};
+use vdc_graph::propagation::back_propagate_forces;
 use vdc_graph::spatial::{SpatialVector, Transform, spatial};
 
 use crate::actuator::Actuator;
@@ -14,27 +15,10 @@ use crate::forward_dynamics::ArticulatedInertia;
 use crate::rigid_body::RigidBodyInertia;
 use crate::robot::Robot;
 
-/// `specialized!(class, f(args...))` calls `f::<C>(args...)` with `C` the code of the joint class
-/// `class`: each loop body is compiled once per [`JointClass`](vdc_graph::kinematics::JointClass), with
-/// every joint operation inside it fixed at compile time.
-macro_rules! specialized {
-    ($class:expr, $f:ident($($arg:expr),* $(,)?)) => {
-        match $class {
-            vdc_graph::kinematics::JointClass::PlainX => $f::<0>($($arg),*),
-            vdc_graph::kinematics::JointClass::PlainY => $f::<1>($($arg),*),
-            vdc_graph::kinematics::JointClass::PlainZ => $f::<2>($($arg),*),
-            vdc_graph::kinematics::JointClass::AlignedX => $f::<3>($($arg),*),
-            vdc_graph::kinematics::JointClass::AlignedY => $f::<4>($($arg),*),
-            vdc_graph::kinematics::JointClass::AlignedZ => $f::<5>($($arg),*),
-            vdc_graph::kinematics::JointClass::Revolute => $f::<6>($($arg),*),
-            vdc_graph::kinematics::JointClass::Prismatic => $f::<7>($($arg),*),
-        }
-    };
-}
-pub(crate) use specialized;
-
 /// Preallocated buffers for inverse and forward dynamics (Pinocchio's `Data`): per body placements,
-/// velocities, accelerations and cut forces, and the articulated-body quantities of forward dynamics.
+/// velocities, accelerations and cut forces, the articulated-body quantities of forward dynamics, and the
+/// wrenches the environment applies to the bodies, which both take into account
+/// ([`DynamicsWorkspace::set_external_wrenches`]; none unless set).
 #[derive(Debug, Clone)]
 pub struct DynamicsWorkspace {
     /// `^{B_p}T_{B}(q)` per body.
@@ -51,6 +35,10 @@ pub struct DynamicsWorkspace {
     pub(crate) inertia_axis: Vec<SpatialVector>,
     pub(crate) joint_inertia: Vec<f64>,
     pub(crate) joint_residual: Vec<f64>,
+    /// `F_e` per body, in its frame: taken off the net forces between the two passes.
+    pub(crate) external: Vec<SpatialVector>,
+    /// False while every entry of `external` is zero, so that the passes skip it.
+    pub(crate) loaded: bool,
 }
 
 impl DynamicsWorkspace {
@@ -69,7 +57,47 @@ impl DynamicsWorkspace {
             inertia_axis: vec![SpatialVector::zeros(); nb],
             joint_inertia: vec![0.0; n],
             joint_residual: vec![0.0; n],
+            external: vec![SpatialVector::zeros(); nb],
+            loaded: false,
         }
+    }
+
+    /// Sets the wrench `[f; m]` the environment applies to every body, in the body's frame, by body index
+    /// (e.g. [`crate::ExternalWrenches::wrenches`]): from now on inverse dynamics gives the efforts that
+    /// produce the motion with them acting, and forward dynamics the motion they and the efforts
+    /// produce, `M(q) q̈ + h(q, q̇) = τ - f(q̇) + Jᵀ F_e`. They enter between the two passes, as the
+    /// net force `F* - F_e` of each body. One wrench per body; the call allocates nothing.
+    pub fn set_external_wrenches(
+        &mut self,
+        wrenches: &[SpatialVector],
+    ) -> Result<(), DynamicsError> {
+        if wrenches.len() != self.external.len() {
+            return Err(DynamicsError::WrongLength {
+                what: "external wrenches",
+                expected: self.external.len(),
+                found: wrenches.len(),
+            });
+        }
+        if let Some(bad) = wrenches.iter().find(|w| !w.iter().all(|x| x.is_finite())) {
+            return Err(DynamicsError::InvalidParameter {
+                what: "external wrench".to_string(),
+                message: format!("{:?} is not finite", bad.as_slice()),
+            });
+        }
+        self.external.copy_from_slice(wrenches);
+        self.loaded = wrenches.iter().any(|w| w.iter().any(|x| *x != 0.0));
+        Ok(())
+    }
+
+    /// Removes every external wrench.
+    pub fn clear_external_wrenches(&mut self) {
+        self.external.fill(SpatialVector::zeros());
+        self.loaded = false;
+    }
+
+    /// The external wrench on each body, in its frame, by body index.
+    pub fn external_wrenches(&self) -> &[SpatialVector] {
+        &self.external
     }
 
     /// Checks that the buffers fit `robot` (a workspace built for another robot would not).
@@ -86,6 +114,7 @@ impl DynamicsWorkspace {
             self.inertia_axis.len(),
             self.joint_inertia.len() + 1,
             self.joint_residual.len() + 1,
+            self.external.len(),
         ];
         if sizes.iter().all(|&len| len == nb) {
             Ok(())
@@ -182,11 +211,12 @@ pub(crate) fn friction(actuator: &Actuator, qd: f64) -> f64 {
 }
 
 /// Joint efforts `τ` (N·m or N) for positions `q`, velocities `qd` and accelerations `qdd`, including
-/// gravity and each joint's rotor inertia and friction. Allocates nothing.
+/// gravity, each joint's rotor inertia and friction, and the workspace's external wrenches. Allocates
+/// nothing.
 ///
-/// One forward pass computes every body's placement, velocity, acceleration and net force
-/// `M d/dt V + V ×* (M V)` (the Newton–Euler force, equal to VDC's `M d/dt V + C(ω) V` with `V_r = V`);
-/// one backward pass turns them into cut forces and efforts `τ = Sᵀ F`.
+/// The forward pass computes every body's placement, velocity, acceleration and net force
+/// `M d/dt V + V ×* (M V) - F_e` (the Newton–Euler force, equal to VDC's `M d/dt V + C(ω) V` with
+/// `V_r = V`); the backward pass turns them into cut forces and efforts `τ = Sᵀ F`.
 pub fn inverse_dynamics(
     robot: &Robot,
     ws: &mut DynamicsWorkspace,
@@ -200,70 +230,72 @@ pub fn inverse_dynamics(
     check_joint_values(robot, "qdd", qdd)?;
     check_output(robot, "tau", tau)?;
     ws.check_fits(robot)?;
-    let joints = robot.model().compiled_joints();
-    let inertias = robot.inertias();
-    let root = root_acceleration(robot);
-    ws.placements[0] = Transform::identity();
-    ws.velocities[0] = SpatialVector::zeros();
-    ws.accelerations[0] = root;
-    ws.forces[0] = inertias[0].newton_euler(&SpatialVector::zeros(), &root);
-    for (j, joint) in joints.iter().enumerate() {
-        specialized!(
-            joint.class,
-            newton_euler_outward(joint, j, &inertias[j + 1], q[j], qd[j], qdd[j], ws)
-        );
-    }
-    let actuators = robot.actuators();
-    for (j, joint) in joints.iter().enumerate().rev() {
-        let actuator = &actuators[j];
-        tau[j] = specialized!(joint.class, newton_euler_inward(joint, j, ws))
-            + actuator.rotor_inertia * qdd[j]
-            + friction(actuator, qd[j]);
-    }
+    newton_euler(
+        robot,
+        ws,
+        &Root::fixed(root_acceleration(robot)),
+        q,
+        qd,
+        qdd,
+        tau,
+    );
     Ok(())
 }
 
-/// The forward pass of inverse dynamics for joint `j` of class `C`: placement, velocity, acceleration and
-/// net force of its body.
-#[inline(always)]
-fn newton_euler_outward<const C: u8>(
-    joint: &CompiledJoint,
-    j: usize,
-    inertia: &RigidBodyInertia,
-    q: f64,
-    qd: f64,
-    qdd: f64,
+/// The recursive Newton–Euler algorithm from the root's motion (a fixed or a floating base), on checked
+/// input: the two passes, then each joint's rotor inertia and friction, `τ_j = S_jᵀ F_j + I_m q̈_j + f(q̇_j)`.
+/// `ws.forces[0]` ends as the wrench the root receives from its joint to the world.
+pub(crate) fn newton_euler(
+    robot: &Robot,
     ws: &mut DynamicsWorkspace,
+    root: &Root,
+    q: &[f64],
+    qd: &[f64],
+    qdd: &[f64],
+    tau: &mut [f64],
 ) {
-    let class = JointClass::from_code(C);
-    let b = j + 1;
-    let x = joint.placement_as(class, q);
-    let carried = joint.velocity_to_child_as(class, &x, &ws.velocities[joint.parent]);
-    let mut a = joint.velocity_to_child_as(class, &x, &ws.accelerations[joint.parent]);
-    joint.add_motion_as(class, &mut a, qdd);
-    joint.add_motion_cross_as(class, &mut a, &carried, qd);
-    let mut v = carried;
-    joint.add_motion_as(class, &mut v, qd);
-    ws.forces[b] = inertia.newton_euler(&v, &a);
-    ws.placements[b] = x;
-    ws.velocities[b] = v;
-    ws.accelerations[b] = a;
+    let model = robot.model();
+    let rates = JointRates {
+        q,
+        qd,
+        qd_r: qd,
+        qdd_r: qdd,
+    };
+    let mut motion = BodyMotion {
+        placements: &mut ws.placements,
+        velocities_r: &mut ws.velocities,
+        accelerations_r: &mut ws.accelerations,
+        velocities: None,
+    };
+    let mut net = NetForces {
+        inertias: robot.inertias(),
+        external: ws.loaded.then_some(ws.external.as_slice()),
+        forces: &mut ws.forces,
+    };
+    forward_pass(model, root, rates, &mut motion, &mut net);
+    back_propagate_forces(model, &ws.placements, &mut ws.forces, tau);
+    for (j, actuator) in robot.actuators().iter().enumerate() {
+        tau[j] += actuator.rotor_inertia * qdd[j] + friction(actuator, qd[j]);
+    }
 }
 
-/// The backward pass for joint `j` of class `C`: carries the cut force to the parent and returns the
-/// joint's share `Sᵀ F`.
-#[inline(always)]
-fn newton_euler_inward<const C: u8>(
-    joint: &CompiledJoint,
-    j: usize,
-    ws: &mut DynamicsWorkspace,
-) -> f64 {
-    let class = JointClass::from_code(C);
-    let b = j + 1;
-    let f = ws.forces[b];
-    let carried = joint.force_to_parent_as(class, &ws.placements[b], &f);
-    ws.forces[joint.parent] += carried;
-    joint.project_as(class, &f)
+/// Every body's net force in the actual motion, `F* = M d/dt V + V ×* (M V) - F_e`, formed as soon as the
+/// forward pass knows the body's motion.
+struct NetForces<'a> {
+    inertias: &'a [RigidBodyInertia],
+    external: Option<&'a [SpatialVector]>,
+    forces: &'a mut [SpatialVector],
+}
+
+impl BodyVisitor for NetForces<'_> {
+    #[inline(always)]
+    fn visit(&mut self, b: usize, v: &SpatialVector, _: &SpatialVector, a: &SpatialVector) {
+        let mut f = self.inertias[b].newton_euler(v, a);
+        if let Some(external) = self.external {
+            f -= external[b];
+        }
+        self.forces[b] = f;
+    }
 }
 
 pub(crate) fn check_output(

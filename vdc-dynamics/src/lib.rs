@@ -1,6 +1,13 @@
 //! Rigid-body and joint dynamics in Virtual Decomposition Control (VDC) form: inverse dynamics through the
 //! VDC passes, forward dynamics for the plant, the VDC controller with P-function adaptation, the closed-loop
 //! simulator, the virtual-power-flow stability certificate, and desired trajectories.
+//!
+//! Inverse dynamics ([`inverse_dynamics`], [`floating::floating_inverse_dynamics`]) and the controller's
+//! required motion and required force ([`VdcController::step`]) run the same two passes of `vdc_graph`,
+//! [`vdc_graph::kinematics::forward_pass`] and [`vdc_graph::propagation::back_propagate_forces`], each
+//! forming its own body forces between them; forward dynamics ([`forward_dynamics`],
+//! [`floating::floating_forward_dynamics`]) is the articulated-body algorithm, one code path for a fixed
+//! and a floating root.
 
 pub mod actuator;
 pub mod adaptation;
@@ -24,10 +31,7 @@ pub use actuator::{Actuator, FrictionModel};
 pub use adaptation::{BoundRule, ProjectedEstimates};
 pub use controller::{ControllerSettings, JointGains, Parameterization, VdcController};
 pub use error::DynamicsError;
-pub use external::{
-    ExternalLoad, ExternalWrenches, WrenchFrame, forward_dynamics_with_external,
-    inverse_dynamics_with_external,
-};
+pub use external::{ExternalLoad, ExternalWrenches, WrenchFrame};
 pub use forward_dynamics::forward_dynamics;
 pub use gains::{GainRule, LoopCheck, ModelGains, check_velocity_loop, derive_gains};
 pub use inverse_dynamics::{DynamicsWorkspace, inverse_dynamics, mass_matrix};

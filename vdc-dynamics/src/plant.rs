@@ -46,7 +46,7 @@ use vdc_graph::spatial::SpatialVector;
 
 use crate::actuator::{Actuator, FrictionModel};
 use crate::error::DynamicsError;
-use crate::external::{ExternalLoad, ExternalWrenches, subtract_cut_forces};
+use crate::external::{ExternalLoad, ExternalWrenches};
 use crate::forward_dynamics::forward_dynamics_implicit;
 use crate::inverse_dynamics::{DynamicsWorkspace, inverse_dynamics};
 use crate::power::PlantTruth;
@@ -142,21 +142,14 @@ impl Environment {
         h: f64,
         qdd: &mut [f64],
     ) -> Result<(), DynamicsError> {
-        if self.loads.is_empty() && self.friction.is_none() {
+        self.apply_loads(robot, ws, q)?;
+        if self.friction.is_none() {
             return forward_dynamics_implicit(robot, ws, q, qd, tau, h, qdd);
         }
-        robot.check_joint_values("q", q)?;
         robot.check_joint_values("qd", qd)?;
         robot.check_joint_values("tau", tau)?;
         let model = robot.model();
         self.effective_tau.copy_from_slice(tau);
-        if !self.loads.is_empty() {
-            self.external.set_loads(model, q, &self.loads)?;
-            let efforts = self.external.joint_efforts(model, q)?;
-            for (t, e) in self.effective_tau.iter_mut().zip(efforts) {
-                *t += e;
-            }
-        }
         let dynamics = match &self.friction {
             Some(custom) => {
                 for (j, (t, v)) in self.effective_tau.iter_mut().zip(qd).enumerate() {
@@ -175,6 +168,25 @@ impl Environment {
             None => robot,
         };
         forward_dynamics_implicit(dynamics, ws, q, qd, &self.effective_tau, h, qdd)
+    }
+
+    /// Hands the loads' wrenches at configuration `q` to the dynamics in `ws` (none when there are no
+    /// loads), which take them between their passes.
+    fn apply_loads(
+        &mut self,
+        robot: &Robot,
+        ws: &mut DynamicsWorkspace,
+        q: &[f64],
+    ) -> Result<(), DynamicsError> {
+        if self.loads.is_empty() {
+            if ws.loaded {
+                ws.clear_external_wrenches();
+            }
+            return Ok(());
+        }
+        robot.check_joint_values("q", q)?;
+        self.external.set_loads(robot.model(), q, &self.loads)?;
+        ws.set_external_wrenches(self.external.wrenches())
     }
 }
 
@@ -491,6 +503,8 @@ impl Plant {
     /// loads included), the body velocities, the external wrenches, and the true robot they belong to.
     /// Unmeasurable on hardware; the stability certificate uses them.
     pub fn cut_forces(&mut self, qdd: &[f64]) -> Result<PlantTruth<'_>, DynamicsError> {
+        let env = &mut self.environment;
+        env.apply_loads(&self.robot, &mut self.ws, &self.q)?;
         inverse_dynamics(
             &self.robot,
             &mut self.ws,
@@ -499,19 +513,9 @@ impl Plant {
             qdd,
             &mut self.scratch,
         )?;
-        let env = &mut self.environment;
         let external: &[SpatialVector] = if env.loads.is_empty() {
             &[]
         } else {
-            env.external
-                .set_loads(self.robot.model(), &self.q, &env.loads)?;
-            subtract_cut_forces(
-                &self.robot,
-                &mut self.ws,
-                &self.q,
-                &mut env.external,
-                &mut self.scratch,
-            )?;
             env.external.wrenches()
         };
         Ok(PlantTruth {
@@ -622,7 +626,7 @@ mod tests {
         let (robot, forces) = (truth.robot, truth.forces);
         for j in 0..2 {
             let joint = &robot.model().joints()[j];
-            let balance = joint.motion_subspace.dot(&forces[joint.child_body])
+            let balance = robot.model().compiled_joints()[j].project(&forces[joint.child_body])
                 + robot.actuators()[j].rotor_inertia * qdd[j]
                 + (0.2 + 0.1 * j as f64) * (qd[j] / 0.02).tanh();
             assert_relative_eq!(balance, tau[j], epsilon = 1e-10);

@@ -412,13 +412,13 @@ impl StabilityMonitor {
             let p_bottom = e.dot(&force_error);
             // Flow at {T_j} from the joint's side, `(e_B - S e_q)ᵀ ΔF_B` (power invariance of U), and from
             // the parent body's side, its own velocity error and the force carried to {T_j}.
-            let p_top_joint = p_bottom - e_q * joint.motion_subspace.dot(&force_error);
+            let compiled = &model.compiled_joints()[j];
+            let p_top_joint = p_bottom - e_q * compiled.project(&force_error);
             let e_parent = snap.velocities_r[parent] - truth.velocities[parent];
-            let p_top_parent = joint.placement.velocity_to_child(&e_parent).dot(
-                &model.compiled_joints()[j]
-                    .motion_at(truth.q[j])
-                    .force_to_parent(&force_error),
-            );
+            let p_top_parent = joint
+                .placement
+                .velocity_to_child(&e_parent)
+                .dot(&compiled.motion_at(truth.q[j]).force_to_parent(&force_error));
             let body = child - 1;
             let kinetic_body = 0.5 * e.dot(&robot.inertias()[child].momentum(&e));
             b.nu[body] += kinetic_body;
@@ -758,7 +758,7 @@ mod tests {
         // joint cannot see: the arm's own inequality breaks, and no other (the joint's flows do not
         // change; the torso's driving-cut flow changes the other way).
         let arm = robot().model().joints()[1].child_body;
-        let axis = robot().model().joints()[1].motion_subspace;
+        let axis = robot().model().compiled_joints()[1].subspace();
         let r = certify(settings(&robot()), None, |c| {
             let e = c.snapshot.velocities_r[arm] - c.velocities[arm];
             let unseen = e - axis * axis.dot(&e);

@@ -19,7 +19,7 @@ use vdc_dynamics::trajectory::ConstantTrajectory;
 use vdc_dynamics::{
     Actuator, BoundRule, ControllerSettings, DesiredState, DynamicsWorkspace, ExternalLoad,
     ExternalWrenches, JointGains, JointTrajectory, Parameterization, PlantTruth, Robot,
-    StabilityMonitor, VdcController, inverse_dynamics, inverse_dynamics_with_external,
+    StabilityMonitor, VdcController, inverse_dynamics,
 };
 use vdc_graph::spatial::{SpatialVector, Transform, angular, linear};
 use vdc_graph::{Inertial, JointSpec, Model, RobotBuilder};
@@ -298,7 +298,15 @@ fn on_the_trajectory_with_exact_estimates_the_torque_is_the_inverse_dynamics() {
 fn world_poses(model: &Model, q: &[f64]) -> Vec<Transform> {
     let mut world = vec![Transform::identity(); model.bodies().len()];
     for (j, joint) in model.joints().iter().enumerate() {
-        world[joint.child_body] = world[joint.parent_body].compose(&joint.placement_at(q[j]));
+        // ^{B_p}T_B(q) = ^{B_p}T_T ^{T}T_B(q): the constant placement, then the rotation about the axis
+        // or the translation along it.
+        let motion = if joint.kind == vdc_graph::JointKind::Prismatic {
+            Transform::translation(joint.axis * q[j])
+        } else {
+            Transform::rotation_about(&joint.axis, q[j])
+        };
+        world[joint.child_body] =
+            world[joint.parent_body].compose(&joint.placement.compose(&motion));
     }
     world
 }
@@ -950,13 +958,21 @@ fn a_known_load_changes_the_torques_as_the_inverse_dynamics_with_that_load_does(
     let qdd = vec![0.3; n];
     let (mut free, mut loaded) = (vec![0.0; n], vec![0.0; n]);
     inverse_dynamics(&robot, &mut ws, &q, &qd, &qdd, &mut free).unwrap();
-    inverse_dynamics_with_external(&robot, &mut ws, &q, &qd, &qdd, &mut external, &mut loaded)
-        .unwrap();
+    ws.set_external_wrenches(external.wrenches()).unwrap();
+    inverse_dynamics(&robot, &mut ws, &q, &qd, &qdd, &mut loaded).unwrap();
+    let jacobian_transpose = external.joint_efforts(robot.model(), &q).unwrap().to_vec();
     for j in 0..n {
         let expected = loaded[j] - free[j];
-        // Measured: 1.1e-14 N·m at most.
+        // The load enters as -Jᵀ W, the backward pass of the wrench alone. Measured: 3.6e-15 N·m at
+        // most.
         assert!(
-            (tau_told[j] - tau_bare[j] - expected).abs() < 3e-14,
+            (expected + jacobian_transpose[j]).abs() < 1e-14,
+            "joint {j}: {expected} vs {}",
+            -jacobian_transpose[j]
+        );
+        // Measured: 2.2e-14 N·m at most (both sides are differences of two full inverse dynamics).
+        assert!(
+            (tau_told[j] - tau_bare[j] - expected).abs() < 6e-14,
             "joint {j}: {} vs {expected}",
             tau_told[j] - tau_bare[j]
         );

@@ -303,11 +303,18 @@ impl Decomposition {
             }
         }
         for (j, joint) in model.joints().iter().enumerate() {
+            // ^{T}T_{B}(q): a rotation about the axis or a translation along it.
+            let q = q.get(j).copied().unwrap_or(0.0);
+            let transform = if joint.kind == crate::description::JointKind::Prismatic {
+                Transform::translation(joint.axis * q)
+            } else {
+                Transform::rotation_about(&joint.axis, q)
+            };
             out.push(NamedTransform {
                 from: format!("T_{}", joint.name),
                 to: format!("B_{}", joint.name),
                 across_joint: true,
-                transform: joint.motion(q.get(j).copied().unwrap_or(0.0)),
+                transform,
             });
         }
         out

@@ -18,7 +18,7 @@
 //! ```
 //! use vdc_graph::external::{link_wrench_to_body, subtract_external_wrenches};
 //! use vdc_graph::kinematics::update_placements;
-//! use vdc_graph::propagation::{back_propagate_forces, joint_efforts};
+//! use vdc_graph::propagation::back_propagate_forces;
 //! use vdc_graph::{Inertial, JointSpec, RobotBuilder, SpatialVector, Transform};
 //!
 //! // A one-joint arm with a tool frame 0.5 m out along x.
@@ -41,9 +41,8 @@
 //! subtract_external_wrenches(&mut forces, &external);
 //! let mut placements = vec![Transform::identity(); model.bodies().len()];
 //! update_placements(&model, &[0.0], &mut placements);
-//! back_propagate_forces(&model, &placements, &mut forces);
 //! let mut tau = [0.0];
-//! joint_efforts(&model, &forces, &mut tau);
+//! back_propagate_forces(&model, &placements, &mut forces, &mut tau);
 //! assert!((tau[0] + 1.0).abs() < 1e-15);
 //! # Ok::<(), vdc_graph::GraphError>(())
 //! ```
@@ -78,7 +77,8 @@ pub fn world_wrench_to_body(
 /// frames.
 ///
 /// Call it on the net forces `^{B}F*` (what each body's motion requires) just before
-/// [`crate::propagation::back_propagate_forces`]; the cut forces and joint efforts that come out are then
+/// [`crate::propagation::back_propagate_forces`] (between the two passes); the cut forces and joint
+/// efforts that come out are then
 /// the ones that produce the motion with those wrenches acting. Extra entries of the longer slice are
 /// ignored.
 #[inline]

@@ -5,8 +5,11 @@
 //! rigid bodies after merging fixed joints, movable joints, and every link frame, in a deterministic
 //! depth-first order. [`Decomposition`] views the model as VDC does — object and joint subsystems joined by
 //! cutting points directed from driving to driven — and exports it as text, JSON or Graphviz DOT.
-//! [`kinematics`] propagates velocities from the base to the tips and [`propagation`] carries forces back;
-//! [`external`] adds wrenches the environment applies (payloads, contacts) to that backward pass.
+//! [`joint`] is the compiled joint and its per-class dispatch; [`kinematics::forward_pass`] propagates
+//! velocities and accelerations from the base to the tips and [`propagation::back_propagate_forces`]
+//! carries forces back — the two passes that inverse dynamics, the controller and the floating base all
+//! run; [`external`] turns wrenches the environment applies (payloads, contacts) into body wrenches taken
+//! off the net forces between the two passes.
 //! [`frame_kinematics`] answers by name: the world placement of any link, frame Jacobians, the mass
 //! centre and its Jacobian, random configurations within the limits.
 //!
@@ -33,6 +36,7 @@ pub mod description;
 pub mod error;
 pub mod external;
 pub mod frame_kinematics;
+pub mod joint;
 pub mod kinematics;
 pub mod model;
 pub mod propagation;

@@ -13,8 +13,8 @@ use nalgebra::Vector3;
 
 use crate::description::{Inertial, JointDynamics, JointKind, JointLimits, RobotDescription};
 use crate::error::{GraphError, Warning};
-use crate::kinematics::CompiledJoint;
-use crate::spatial::{SpatialVector, Transform};
+use crate::joint::CompiledJoint;
+use crate::spatial::Transform;
 use crate::urdf;
 
 /// One rigid body of the model (one VDC object subsystem).
@@ -47,46 +47,12 @@ pub struct Joint {
     pub child_body: usize,
     /// Placement of {T} in the parent body frame, `^{B_p}T_{T}` (constant).
     pub placement: Transform,
-    /// Motion subspace `S` in {B}: `[0; axis]` (revolute) or `[axis; 0]` (prismatic).
-    pub motion_subspace: SpatialVector,
     /// Limits, if given.
     pub limits: Option<JointLimits>,
     /// The joint this one mimics in the description (it stays an independent coordinate).
     pub mimic: Option<String>,
     /// Damping and friction from the description (URDF `<dynamics>`), if given.
     pub dynamics: Option<JointDynamics>,
-}
-
-impl Joint {
-    /// True for prismatic joints.
-    pub fn is_prismatic(&self) -> bool {
-        self.kind == JointKind::Prismatic
-    }
-
-    /// `^{T}T_{B}(q)`: the motion of the joint at coordinate `q`.
-    #[inline]
-    pub fn motion(&self, q: f64) -> Transform {
-        if self.is_prismatic() {
-            Transform::translation(self.axis * q)
-        } else {
-            Transform::rotation_about(&self.axis, q)
-        }
-    }
-
-    /// `^{B_p}T_{B}(q)`: placement of the driven body's frame in its parent body's frame.
-    #[inline]
-    pub fn placement_at(&self, q: f64) -> Transform {
-        if self.is_prismatic() {
-            let mut t = self.placement;
-            t.translation += self.placement.rotation * (self.axis * q);
-            t
-        } else {
-            Transform::new(
-                self.placement.rotation * Transform::rotation_about(&self.axis, q).rotation,
-                self.placement.translation,
-            )
-        }
-    }
 }
 
 /// Where a link's frame sits: on which body, and where on it.
@@ -336,11 +302,6 @@ fn compile(description: RobotDescription, warnings: Vec<Warning>) -> Result<Mode
         }
         if joint.kind.is_movable() {
             let body = bodies.len();
-            let motion_subspace = if joint.kind == JointKind::Prismatic {
-                SpatialVector::new(joint.axis.x, joint.axis.y, joint.axis.z, 0.0, 0.0, 0.0)
-            } else {
-                SpatialVector::new(0.0, 0.0, 0.0, joint.axis.x, joint.axis.y, joint.axis.z)
-            };
             model_joints.push(Joint {
                 name: joint.name.clone(),
                 kind: joint.kind,
@@ -348,7 +309,6 @@ fn compile(description: RobotDescription, warnings: Vec<Warning>) -> Result<Mode
                 parent_body,
                 child_body: body,
                 placement: joint_frame,
-                motion_subspace,
                 limits: joint.limits,
                 mimic: joint.mimic.clone(),
                 dynamics: joint.dynamics,
