@@ -823,6 +823,10 @@ mod tests {
         );
         let verdict = r.verdict();
         assert!(verdict.contains("body torso: m") && verdict.contains("joint shoulder: k_joint"));
+        // No step observed: residual and tolerance are both 0, and a residual at its tolerance is within it,
+        // so the verdict blames the assumptions only.
+        assert_eq!((r.worst_residual, r.residual_tolerance), (0.0, 0.0));
+        assert!(!verdict.contains("residual"), "{verdict}");
         s.gains[1].k_joint = 5.0;
         s.bounds.upper_fraction = 10.0;
         let trajectories: Vec<Box<dyn JointTrajectory>> = (0..robot.dof())
