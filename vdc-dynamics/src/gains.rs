@@ -11,7 +11,9 @@
 //!   own effort accelerates with the joints outboard free) plus its rotor inertia, computed in O(n) by the
 //!   tip-to-root pass of the articulated-body algorithm ([`effective_joint_inertias`]);
 //! - body `b`: `K_b = body_bandwidth · diag(M_A)` (mass for the linear entries, moments of inertia about
-//!   the body frame's origin for the angular ones);
+//!   the body frame's origin for the angular ones), each entry at least [`BODY_GAIN_FLOOR_RATIO`] times
+//!   the robot's largest entry of its kind ([`body_gains`]): a point mass on an axis has no moment about
+//!   it, a massless link none at all, and the theorem needs every entry of `K` positive;
 //! - `λ = min(lambda, control_rate / 50)`: the position loop sits well inside the velocity loop and far
 //!   below the sampled-loop limit `2 · control_rate`;
 //! - the sampled-loop guard: the velocity feedback acts on the joint velocities at the rate
@@ -178,10 +180,63 @@ pub fn with_armature_floors(
     Ok((robot, raised))
 }
 
-/// The body gain `K = bandwidth · diag(M_A)`.
-pub fn body_gain(inertia: &RigidBodyInertia, bandwidth: f64) -> [f64; 6] {
+/// A derived body gain entry is at least this fraction of the robot's largest entry of its kind (mass,
+/// or moment of inertia about a body frame's origin), times the bandwidth. Like
+/// [`ARMATURE_FLOOR_RATIO`]: far below any body that has inertia in that direction, so it changes no
+/// gain that the inertia defines, and positive, which the stability theorem needs (`Q = K > 0`).
+pub const BODY_GAIN_FLOOR_RATIO: f64 = 1e-8;
+
+/// The floors of `diag(M_A)` for the body gain rule, `[linear (kg), angular (kg·m²)]`:
+/// [`BODY_GAIN_FLOOR_RATIO`] times the largest mass and the largest moment of inertia about a body
+/// frame's origin among `bodies`. A kind no body has (every body massless, or every body a point mass
+/// at its frame's origin) takes the other kind's floor, and `fallback` when neither exists — the
+/// scale of whatever else the robot moves (its largest rotor inertia), so that the floor is positive
+/// on any robot that has some inertia.
+pub fn body_inertia_floors<'a>(
+    bodies: impl IntoIterator<Item = &'a RigidBodyInertia>,
+    fallback: f64,
+) -> [f64; 2] {
+    let (mut linear, mut angular) = (0.0f64, 0.0f64);
+    for inertia in bodies {
+        let m = inertia.matrix();
+        linear = linear.max(m[(0, 0)]);
+        angular = angular.max(m[(3, 3)]).max(m[(4, 4)]).max(m[(5, 5)]);
+    }
+    let largest = |own: f64, other: f64| {
+        if own > 0.0 {
+            own
+        } else if other > 0.0 {
+            other
+        } else {
+            fallback.max(0.0)
+        }
+    };
+    [
+        BODY_GAIN_FLOOR_RATIO * largest(linear, angular),
+        BODY_GAIN_FLOOR_RATIO * largest(angular, linear),
+    ]
+}
+
+/// The body gain `K = bandwidth · max(diag(M_A), floor)`, with `floors` from [`body_inertia_floors`]
+/// (linear entries, angular entries).
+pub fn body_gain(inertia: &RigidBodyInertia, bandwidth: f64, floors: [f64; 2]) -> [f64; 6] {
     let m = inertia.matrix();
-    std::array::from_fn(|i| bandwidth * m[(i, i)].max(0.0))
+    std::array::from_fn(|i| bandwidth * m[(i, i)].max(floors[i / 3]))
+}
+
+/// Every body's gain by the rule (module documentation), in joint order: `bandwidth · diag(M_A)` with
+/// each entry floored at [`BODY_GAIN_FLOOR_RATIO`] of the robot's largest of its kind.
+pub fn body_gains(robot: &Robot, bandwidth: f64) -> Vec<[f64; 6]> {
+    let bodies = &robot.inertias()[1..];
+    let rotor = robot
+        .actuators()
+        .iter()
+        .fold(0.0f64, |m, a| m.max(a.rotor_inertia));
+    let floors = body_inertia_floors(bodies, rotor);
+    bodies
+        .iter()
+        .map(|inertia| body_gain(inertia, bandwidth, floors))
+        .collect()
 }
 
 /// The controller settings the rule gives for `robot` started at `q0` and controlled at `control_rate`
@@ -204,11 +259,11 @@ pub fn derive_gains(
     let lambda = rule.lambda.min(control_rate / 50.0);
     let gains: Vec<JointGains> = d
         .iter()
-        .zip(robot.inertias().iter().skip(1))
-        .map(|(dj, inertia)| JointGains {
+        .zip(body_gains(robot, rule.body_bandwidth))
+        .map(|(dj, k_body)| JointGains {
             lambda,
             k_joint: rule.joint_bandwidth * dj,
-            k_body: body_gain(inertia, rule.body_bandwidth),
+            k_body,
             rho_body: 0.0,
             rho_joint: 0.0,
         })
@@ -684,6 +739,70 @@ mod tests {
             "{} vs {dense}",
             check.rate
         );
+    }
+
+    /// A point mass on its joint's axis has no moment about that axis (iCub's hip links), a massless
+    /// link none at all: the rule still gives every entry of K a positive value, a floor of 1e-8 of the
+    /// robot's largest of its kind, and leaves the entries the inertia defines as they were.
+    #[test]
+    fn every_derived_body_gain_is_positive() {
+        let model = RobotBuilder::new("hip")
+            .link("base")
+            .body(
+                "pelvis",
+                Inertial::solid_box(4.0, [0.0, 0.0, 0.1], [0.3, 0.2, 0.2]),
+            )
+            .body("hip", Inertial::point_mass(0.754, [0.0, -0.0782, 0.0]))
+            .link("sensor")
+            .revolute("waist", "base", "pelvis", JointSpec::new())
+            .revolute(
+                "hip_pitch",
+                "pelvis",
+                "hip",
+                JointSpec::new().axis([0.0, 1.0, 0.0]),
+            )
+            .revolute("tick", "hip", "sensor", JointSpec::new())
+            .build()
+            .unwrap();
+        let robot = Robot::new(model)
+            .with_actuators(Actuator::with_armature(0.01))
+            .unwrap();
+        let k = body_gains(&robot, 20.0);
+        let m = robot.inertias()[1].matrix();
+        let largest_angular = (3..6).map(|i| m[(i, i)]).fold(0.0, f64::max);
+        for (b, gains) in k.iter().enumerate() {
+            assert!(gains.iter().all(|x| *x > 0.0), "body {b}: {gains:?}");
+        }
+        // The hip's moment about y is zero: it gets the floor; its mass and other moments stay.
+        let close = |a: f64, b: f64| (a - b).abs() <= 1e-12 * b.abs();
+        assert!(close(
+            k[1][4],
+            20.0 * BODY_GAIN_FLOOR_RATIO * largest_angular
+        ));
+        assert_eq!(k[1][0], 20.0 * 0.754);
+        assert!((k[1][3] - 20.0 * 0.754 * 0.0782 * 0.0782).abs() < 1e-15);
+        // The massless sensor: every entry at the floor of its kind.
+        assert!(close(k[2][0], 20.0 * BODY_GAIN_FLOOR_RATIO * 4.0));
+        assert!(close(
+            k[2][5],
+            20.0 * BODY_GAIN_FLOOR_RATIO * largest_angular
+        ));
+        // The pelvis is untouched.
+        for i in 0..6 {
+            assert_eq!(k[0][i], 20.0 * m[(i, i)]);
+        }
+        // The rule's settings and the bandwidth setter agree, and both are positive.
+        let derived = derive_gains(&robot, &[0.0; 3], 1000.0, &GainRule::default()).unwrap();
+        assert!(
+            derived
+                .settings
+                .gains
+                .iter()
+                .all(|g| g.k_body.iter().all(|x| *x > 0.0))
+        );
+        let mut settings = ControllerSettings::uniform(3, JointGains::default());
+        settings.set_body_bandwidth(&robot, 20.0).unwrap();
+        assert_eq!(settings.gains[1].k_body, k[1]);
     }
 
     /// `D_j` equals `1 / (M⁻¹)_jj` for the root joint (nothing inboard), and the armature for a

@@ -105,10 +105,13 @@ impl VdcController {
 }
 
 /// The diagonal of a body gain `K = bandwidth · diag(M_A)`: the body's mass for the three linear entries,
-/// its moments of inertia about its frame's origin for the three angular ones.
+/// its moments of inertia about its frame's origin for the three angular ones, each at least
+/// [`crate::gains::BODY_GAIN_FLOOR_RATIO`] of the body's own largest entry of its kind (a point mass on an
+/// axis has no moment about it). For a whole robot, [`ControllerSettings::set_body_bandwidth`] floors
+/// relative to the robot's largest entries instead, so that a massless body gets a positive gain too.
 pub fn body_gain_from_bandwidth(inertia: &RigidBodyInertia, bandwidth: f64) -> [f64; 6] {
-    let m = inertia.matrix();
-    std::array::from_fn(|i| bandwidth * m[(i, i)].max(0.0))
+    let floors = crate::gains::body_inertia_floors(std::iter::once(inertia), 0.0);
+    crate::gains::body_gain(inertia, bandwidth, floors)
 }
 
 impl ControllerSettings {
@@ -141,7 +144,9 @@ impl ControllerSettings {
         Ok(settings)
     }
 
-    /// Sets every body gain to `K = bandwidth · diag(M_A)` from `robot`'s inertias.
+    /// Sets every body gain to `K = bandwidth · diag(M_A)` from `robot`'s inertias, each entry floored at
+    /// [`crate::gains::BODY_GAIN_FLOOR_RATIO`] of the robot's largest of its kind
+    /// ([`crate::gains::body_gains`]).
     pub fn set_body_bandwidth(
         &mut self,
         robot: &Robot,
@@ -160,8 +165,12 @@ impl ControllerSettings {
                 found: self.gains.len(),
             });
         }
-        for (gains, inertia) in self.gains.iter_mut().zip(robot.inertias().iter().skip(1)) {
-            gains.k_body = body_gain_from_bandwidth(inertia, bandwidth);
+        for (gains, k_body) in self
+            .gains
+            .iter_mut()
+            .zip(crate::gains::body_gains(robot, bandwidth))
+        {
+            gains.k_body = k_body;
         }
         Ok(())
     }
