@@ -535,11 +535,13 @@ fn stability_json(s: &vdc_dynamics::StabilityReport) -> Value {
         "worst_residual_time": s.worst_residual_time,
         "residual_tolerance": s.residual_tolerance,
         "residual_tolerance_rule": format!(
-            "{} × max_bound_change (the largest change of a subsystem's bound over one control period of {} s, relative to max_gross_power)",
+            "{} × max_bound_change (the largest change of a subsystem's bound across one control period of {} s, from just after an update to just before the next, relative to max_gross_power)",
             vdc_dynamics::power::RESIDUAL_TOLERANCE_FACTOR,
             s.control_period
         ),
         "max_bound_change": s.max_bound_change,
+        "hold_energy": s.hold_energy,
+        "integrator_energy": s.integrator_energy,
         "control_period": s.control_period,
         "max_gross_power": s.max_gross_power,
         "theta_in_bounds": s.theta_in_bounds,

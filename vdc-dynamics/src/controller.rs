@@ -115,6 +115,9 @@ pub struct ControlSnapshot {
     pub forces_r: Vec<SpatialVector>,
     /// Joint share of the required force, `τ_ar = Sᵀ F_r`.
     pub tau_ar: Vec<f64>,
+    /// The torque the step commanded, `τ = Y_a θ̂_a + k_a (q̇_r - q̇) + τ_ar`: the law's torque at this
+    /// state, which the actuators then hold until the next step.
+    pub tau: Vec<f64>,
     /// Placements `^{B_p}T_B(q)` per body.
     pub placements: Vec<Transform>,
 }
@@ -232,6 +235,7 @@ impl VdcController {
             accelerations_r: vec![SpatialVector::zeros(); nb],
             forces_r: vec![SpatialVector::zeros(); nb],
             tau_ar: vec![0.0; n],
+            tau: vec![0.0; n],
             placements: vec![Transform::identity(); nb],
         };
         let known_wrenches = ExternalWrenches::new(robot.model());
@@ -429,6 +433,7 @@ impl VdcController {
             }
             tau[j] = feedforward + self.settings.gains[j].k_joint * error + snap.tau_ar[j];
         }
+        snap.tau.copy_from_slice(tau);
         if !all_finite(tau)
             && let Some(j) = tau.iter().position(|x| !x.is_finite())
         {

@@ -48,7 +48,7 @@ use crate::actuator::{Actuator, FrictionModel};
 use crate::error::DynamicsError;
 use crate::external::{ExternalLoad, ExternalWrenches};
 use crate::forward_dynamics::forward_dynamics_implicit;
-use crate::inverse_dynamics::{DynamicsWorkspace, inverse_dynamics};
+use crate::inverse_dynamics::{DynamicsWorkspace, friction_slope, inverse_dynamics};
 use crate::power::PlantTruth;
 use crate::robot::Robot;
 
@@ -95,6 +95,9 @@ pub struct Plant {
     /// of the next [`Plant::advance`] under the same torque reuses it (the certificate asks for exactly
     /// that forward dynamics every control period).
     last: (bool, Vec<f64>, Vec<f64>),
+    /// `h B q̈` per joint for the last [`Plant::cut_forces`]: what the implicit friction step adds to the
+    /// friction law.
+    implicit_friction: Vec<f64>,
 }
 
 /// What acts on the plant besides the applied torque: external loads and a friction law of one's own.
@@ -209,6 +212,7 @@ impl Plant {
             dqd: [zeros(), zeros(), zeros(), zeros()],
             scratch: zeros(),
             last: (false, zeros(), zeros()),
+            implicit_friction: zeros(),
             step: 0.0,
             phases: Vec::new(),
             phase: 0,
@@ -518,6 +522,15 @@ impl Plant {
         } else {
             env.external.wrenches()
         };
+        // The actuators' friction is integrated implicitly over the step (a law of one's own is not).
+        let implicit = env.friction.is_none();
+        for (j, g) in self.implicit_friction.iter_mut().enumerate() {
+            *g = if implicit {
+                self.step * friction_slope(&self.robot.actuators()[j], self.qd[j]) * qdd[j]
+            } else {
+                0.0
+            };
+        }
         Ok(PlantTruth {
             robot: &self.robot,
             q: &self.q,
@@ -525,6 +538,7 @@ impl Plant {
             forces: &self.ws.forces,
             velocities: &self.ws.velocities,
             external,
+            implicit_friction: &self.implicit_friction,
         })
     }
 }

@@ -10,14 +10,33 @@
 //! ```
 //!
 //! with `F` the plant's *true* cut forces (its own inverse dynamics at its actual accelerations) and `F_r`
-//! the controller's required ones. Over each control period `[t_k, t_{k+1}]` the monitor forms the
-//! residual `r_i = ν_i(t_{k+1}) - ν_i(t_k) - ½Δt (w_i(t_k) + w_i(t_{k+1}))` (trapezoidal integral of the
-//! bound; positive = violated). For the continuous-time law the residual is ≤ 0; the sampled controller
-//! holds its torque over the period, which adds `O(Δt²)` per period, so the residual *rate* `r_i / Δt` is
-//! `O(Δt)`. It is reported relative to the largest gross virtual power of the run (the sum over all
-//! subsystems of `yᵀQy + Σ|p|`), a dimensionless number comparable across robots, and judged against
-//! [`residual_tolerance`]: a multiple of the integral's resolution, the largest change of a bound over
-//! one period, which is `Δt · max|ẇ|` and so proportional to the control period.
+//! the controller's required ones.
+//!
+//! # The sampled loop
+//!
+//! The controller holds its torque `τ_k` over the period `[t_k, t_{k+1})`, so the plant's accelerations
+//! and cut forces — and with them every `w_i` — jump at each control step, when `τ_k` gives way to
+//! `τ_{k+1}`. The integral of `w_i` over a period therefore runs from its value just after the update at
+//! `t_k` to its value just *before* the update at `t_{k+1}`: the plant's truth at `t_{k+1}` under the held
+//! `τ_k` ([`StabilityMonitor::observe_end_of_period`]). A trapezoid through the value after the update
+//! instead is off by half the jump, and where the model is exact the jump is as large as the virtual
+//! powers themselves: the tracking error is then caused by the hold alone, so both scale with `Δt` and
+//! their ratio does not shrink.
+//!
+//! While the torque is held the body inequalities stay identities (they are the algebra of
+//! `F*_r = Y θ̂ + K (V_r - V)` against Newton–Euler, whatever torque acts), but a joint's is short by the
+//! power of the hold error, `e_q (τ_law - τ_held)`: the law's torque `τ_law(t)` at the current state is
+//! what the theorem assumes the actuator applies. That term is zero just after an update and
+//! `e_q(t_{k+1}) (τ_{k+1} - τ_k)` at the end of the period, and it is added to the joint's bound: it is
+//! the sampled loop's own input, reported as [`StabilityReport::hold_energy`].
+//!
+//! Over each control period the monitor forms the residual
+//! `r_i = ν_i(t_{k+1}) - ν_i(t_k) - ½Δt (w_i(t_k⁺) + w_i(t_{k+1}⁻))` (trapezoidal integral of the bound;
+//! positive = violated). The trapezoid's error over a period in which `w_i` is monotone is at most half
+//! the change of `w_i` across it, so the residual *rate* `r_i / Δt` of a loop that meets the theorem is
+//! below `½ max|w_i(t_{k+1}⁻) - w_i(t_k⁺)|`, which is `O(Δt)`. It is reported relative to the largest
+//! gross virtual power of the run (the sum over all subsystems of `yᵀQy + Σ|p|`), a dimensionless number,
+//! and judged against [`residual_tolerance`]: a multiple of that change.
 //!
 //! Besides the residuals: the telescoping sum of all flows against the boundary terms (fixed base: 0;
 //! free tips: 0; a load: its flow), the theorem's assumptions (every true parameter inside its
@@ -35,25 +54,24 @@ use crate::robot::Robot;
 
 /// The residual tolerance as a multiple of the trapezoid rule's resolution (see [`residual_tolerance`]).
 ///
-/// Measured, worst residual over resolution on runs that meet the theorem's assumptions: 1.6 on the
-/// paper's dual arm, 0.6 on the quad-arm torso under gravity, 1.0 on a branching tree with a prismatic
-/// joint (at 1 kHz and 4 kHz alike). Runs that break them stay far above: 6 (true parameters outside
-/// the bounds), 17 to 50 (a light link believed, the controller's gravity ≠ the plant's), 35 (cut
-/// forces ×1000).
+/// The trapezoid's error over a period where the integrand is monotone is at most half its change across
+/// the period, so a factor of ½ would do for a loop that meets the theorem; 3 leaves room for an
+/// integrand that turns within a period (the parameter estimates' projection switching on, a friction
+/// law's knee).
 pub const RESIDUAL_TOLERANCE_FACTOR: f64 = 3.0;
 
 /// Relative closure of the telescoping sum of the flows accepted as round-off (measured 1e-16).
 pub const BOUNDARY_TOLERANCE: f64 = 1e-12;
 
 /// The tolerance on the relative worst residual:
-/// `RESIDUAL_TOLERANCE_FACTOR · max_{i,k} |w_i(t_{k+1}) - w_i(t_k)| / max gross power`.
+/// `RESIDUAL_TOLERANCE_FACTOR · max_{i,k} |w_i(t_{k+1}⁻) - w_i(t_k⁺)| / max gross power`.
 ///
 /// Why: the trapezoidal integral of a subsystem's bound `w_i` over one period cannot be trusted closer
-/// than the change of `w_i` over that period — the zero-order hold makes `w_i` jump at every control
-/// step, and the jump is of that size. The resolution is `Δt · max|ẇ_i|`, so the tolerance is
+/// than the change of `w_i` across that period, from just after the update at `t_k` to just before the
+/// one at `t_{k+1}` (module documentation). That change is `Δt · max|ẇ_i|`, so the tolerance is
 /// proportional to the control period and shrinks with it, like the residual of a correct sampled
 /// loop; a run that breaks the assumptions has a residual that does not shrink. `max_bound_change` is
-/// the largest one-period change relative to the gross power, as [`StabilityReport::max_bound_change`].
+/// the largest such change relative to the gross power, as [`StabilityReport::max_bound_change`].
 pub fn residual_tolerance(max_bound_change: f64) -> f64 {
     RESIDUAL_TOLERANCE_FACTOR * max_bound_change
 }
@@ -93,9 +111,17 @@ pub struct StabilityReport {
     /// The tolerance the worst residual is judged against, [`residual_tolerance`] of
     /// [`StabilityReport::max_bound_change`].
     pub residual_tolerance: f64,
-    /// The resolution of the per-period integral: the largest change of a subsystem's bound `w_i` over
-    /// one control period, relative to `max_gross_power` (`Δt · max|ẇ_i| / max gross power`).
+    /// The resolution of the per-period integral: the largest change of a subsystem's bound `w_i` across
+    /// one control period (from just after an update to just before the next), relative to
+    /// `max_gross_power` (`Δt · max|ẇ_i| / max gross power`).
     pub max_bound_change: f64,
+    /// Energy the zero-order hold put into the joints' balances over the run, `∫ Σ_j e_q (τ_law - τ_held)
+    /// dt` (J; negative when the hold dissipated): what the sampled loop adds to `ν_total` beyond the
+    /// continuous-time theorem. Zero when the certificate is not shown the plant just before each update.
+    pub hold_energy: f64,
+    /// Energy the plant's implicit friction step put into the joints' balances over the run,
+    /// `∫ Σ_j e_q h B q̈ dt` (J): the simulator's own discretisation, which vanishes with its step `h`.
+    pub integrator_energy: f64,
     /// The control period (s).
     pub control_period: f64,
     /// Largest gross virtual power of the run, `Σ_i (yᵀQy + Σ |p|)` (W): the residuals' scale.
@@ -110,7 +136,8 @@ pub struct StabilityReport {
     pub gains_positive: bool,
     /// The first gain that is not, `joint <name>: <gain>`.
     pub first_gain_not_positive: Option<String>,
-    /// Largest |telescoping sum of all flows − boundary terms| relative to `max_gross_power`.
+    /// Largest |telescoping sum of all flows − boundary terms| relative to the size of the terms it sums
+    /// at the same instant, `Σ_cuts |e| (|F_r| + |F|)` (both sides of every cut): a round-off check.
     pub boundary_mismatch: f64,
     /// `boundary_mismatch` within [`BOUNDARY_TOLERANCE`].
     pub boundary_closed: bool,
@@ -176,7 +203,7 @@ impl StabilityReport {
 }
 
 /// The subsystems' balance at one control step.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Default)]
 struct Balance {
     /// `ν_i` per subsystem: bodies 1.. first (index b - 1), then joints (index bodies + j).
     nu: Vec<f64>,
@@ -186,8 +213,16 @@ struct Balance {
     gross: f64,
     /// Telescoping sum of every subsystem's `Σ p_driven - Σ p_driving` minus the boundary terms (W).
     closure: f64,
+    /// The size of what that sum is made of, `Σ_cuts |e| (|F_r| + |F|)` over both sides of every cut
+    /// (W): its round-off is relative to this, not to the flows, which are differences of such terms
+    /// and vanish where the model is exact.
+    closure_scale: f64,
     /// Kinetic error energy (J).
     kinetic: f64,
+    /// Power of the hold error summed over the joints, `Σ_j e_q (τ_law - τ_held)` (W).
+    hold: f64,
+    /// Power of the plant's implicit friction step summed over the joints, `Σ_j e_q h B q̈` (W).
+    integrator: f64,
     /// Time (s).
     time: f64,
 }
@@ -199,13 +234,25 @@ impl Balance {
             bound: vec![0.0; subsystems],
             gross: 0.0,
             closure: 0.0,
+            closure_scale: 0.0,
             kinetic: 0.0,
+            hold: 0.0,
+            integrator: 0.0,
             time: 0.0,
         }
     }
 
     fn total(&self) -> f64 {
         self.nu.iter().sum()
+    }
+
+    /// `|closure|` relative to `closure_scale` (0 when nothing moves).
+    fn relative_closure(&self) -> f64 {
+        if self.closure_scale > 0.0 {
+            self.closure.abs() / self.closure_scale
+        } else {
+            self.closure.abs()
+        }
     }
 }
 
@@ -225,6 +272,10 @@ pub struct PlantTruth<'a> {
     /// External wrenches acting on each body (environment on robot, body frame), by body index; empty
     /// when none act.
     pub external: &'a [SpatialVector],
+    /// The effort each joint's friction exerts beyond its law `f(q̇)` because the plant integrates it
+    /// implicitly over its step `h`: `h B q̈` with `B` the law's secant slope (N·m or N, by joint; empty
+    /// for an explicit step).
+    pub implicit_friction: &'a [f64],
 }
 
 /// Accumulates the certificate along a run.
@@ -240,6 +291,12 @@ pub struct StabilityMonitor {
     known: ExternalWrenches,
     previous: Balance,
     current: Balance,
+    /// The balance at the end of the period that closes at the next observed step, under the held torque.
+    end: Balance,
+    /// `end` belongs to the step about to be observed.
+    end_observed: bool,
+    hold_energy: f64,
+    integrator_energy: f64,
     steps: usize,
     nu_initial: f64,
     nu_max: f64,
@@ -305,6 +362,10 @@ impl StabilityMonitor {
             known: ExternalWrenches::new(model),
             previous: Balance::new(subsystems),
             current: Balance::new(subsystems),
+            end: Balance::new(subsystems),
+            end_observed: false,
+            hold_energy: 0.0,
+            integrator_energy: 0.0,
             steps: 0,
             nu_initial: 0.0,
             nu_max: 0.0,
@@ -327,15 +388,37 @@ impl StabilityMonitor {
         &self.names[index]
     }
 
+    /// Observes the end of the control period that closes at this step: the controller's snapshot of
+    /// this step (its required velocities and forces at the new state) against the plant's truth at
+    /// this instant *under the torque `held` over the period* — its accelerations and cut forces just
+    /// before the update. Call it before [`StabilityMonitor::observe`] of the same step; without it the
+    /// period's integral ends at the state after the update, and the residual includes half the jump of
+    /// the balances the update causes. Allocates nothing.
+    pub fn observe_end_of_period(
+        &mut self,
+        controller: &VdcController,
+        truth: &PlantTruth<'_>,
+        held: &[f64],
+    ) {
+        let mut end = std::mem::take(&mut self.end);
+        self.balance_into(&mut end, controller, truth, Some(held));
+        self.max_gross = self.max_gross.max(end.gross);
+        self.max_closure = self.max_closure.max(end.relative_closure());
+        self.end = end;
+        self.end_observed = self.steps > 0;
+    }
+
     /// Observes one control step: the controller's last snapshot against the plant's truth at that
-    /// instant. Returns `ν_total`. Allocates nothing.
+    /// instant, under the torque the step computed. Returns `ν_total`. Allocates nothing.
     pub fn observe(&mut self, controller: &VdcController, truth: &PlantTruth<'_>) -> f64 {
         std::mem::swap(&mut self.previous, &mut self.current);
-        self.balance(controller, truth);
+        let mut current = std::mem::take(&mut self.current);
+        self.balance_into(&mut current, controller, truth, None);
+        self.current = current;
         let nu = self.current.total();
         self.max_kinetic = self.max_kinetic.max(self.current.kinetic);
         self.max_gross = self.max_gross.max(self.current.gross);
-        self.max_closure = self.max_closure.max(self.current.closure.abs());
+        self.max_closure = self.max_closure.max(self.current.relative_closure());
         if self.steps == 0 {
             self.nu_initial = nu;
             self.nu_max = nu;
@@ -347,17 +430,28 @@ impl StabilityMonitor {
             self.judge_period();
         }
         self.steps += 1;
+        self.end_observed = false;
         nu
     }
 
-    /// The residual of every subsystem over the period from the previous step to this one.
+    /// The residual of every subsystem over the period from the previous step to this one: from the
+    /// balance just after the previous update to the one just before this update when it was observed
+    /// (`ν` is continuous, so its change is the same either way).
     fn judge_period(&mut self) {
-        let (before, after) = (&self.previous, &self.current);
+        let before = &self.previous;
+        let after = if self.end_observed && self.end.time == self.current.time {
+            &self.end
+        } else {
+            &self.current
+        };
         let dt = after.time - before.time;
         if dt <= 0.0 {
             return;
         }
         self.period = dt;
+        // The hold error's power rises from zero just after the update to `after.hold` (trapezoid).
+        self.hold_energy += 0.5 * dt * after.hold;
+        self.integrator_energy += 0.5 * dt * (before.integrator + after.integrator);
         for i in 0..after.nu.len() {
             // r_i = Δν_i - ∫ w_i dt (trapezoid); as a rate, r_i / Δt.
             let rate = (after.nu[i] - before.nu[i]) / dt - 0.5 * (after.bound[i] + before.bound[i]);
@@ -372,18 +466,28 @@ impl StabilityMonitor {
         }
     }
 
-    /// Every subsystem's `ν_i` and `w_i` at this step, with the telescoping sum's closure.
-    fn balance(&mut self, controller: &VdcController, truth: &PlantTruth<'_>) {
+    /// Every subsystem's `ν_i` and `w_i` at this step into `b`, with the telescoping sum's closure.
+    /// `held` is the torque the plant is under when it is not the one the controller just computed
+    /// (the end of a period): each joint's bound then gains the hold error's power.
+    fn balance_into(
+        &mut self,
+        b: &mut Balance,
+        controller: &VdcController,
+        truth: &PlantTruth<'_>,
+        held: Option<&[f64]>,
+    ) {
         let snap = controller.snapshot();
         let robot = truth.robot;
         let model = robot.model();
         let gains = &controller.settings().gains;
         let bodies = self.bodies;
-        let b = &mut self.current;
         b.nu.fill(0.0);
         b.bound.fill(0.0);
         b.gross = 0.0;
         b.kinetic = 0.0;
+        b.hold = 0.0;
+        b.integrator = 0.0;
+        b.closure_scale = 0.0;
         b.time = snap.time;
         // Parameter-error terms Σ (θ - θ̂)²/(2ρ), each in its subsystem; a frozen (ρ = 0) or non-adapted
         // estimate has none, and its error acts as a disturbance the residual sees.
@@ -424,8 +528,17 @@ impl StabilityMonitor {
             b.nu[body] += kinetic_body;
             b.bound[body] += -dissipation_body + p_bottom;
             let rotor = 0.5 * robot.actuators()[j].rotor_inertia * e_q * e_q;
+            // The joint's balance as the plant integrates it: its actuator equation
+            // I_m q̈ = τ_held - Sᵀ F - f(q̇) - h B q̈ against the law τ_law = Y_a θ̂_a + k_a e_q + Sᵀ F_r
+            // leaves ν̇_j = w_j + e_q (τ_law - τ_held) + e_q h B q̈ - e_q (f̂(q̇_r) - f(q̇)), the last
+            // term ≥ 0 for a monotone friction law modelled exactly (theory note §6). The first two are
+            // the sampled loop's own inputs: the zero-order hold and the plant's implicit friction step.
+            let hold = held.map_or(0.0, |tau| e_q * (snap.tau[j] - tau[j]));
+            let integrator = truth.implicit_friction.get(j).map_or(0.0, |g| e_q * g);
+            b.hold += hold;
+            b.integrator += integrator;
             b.nu[bodies + j] += rotor;
-            b.bound[bodies + j] += -dissipation_joint + p_top_joint - p_bottom;
+            b.bound[bodies + j] += -dissipation_joint + p_top_joint - p_bottom + hold + integrator;
             if parent == 0 {
                 boundary += p_top_parent;
             } else {
@@ -438,14 +551,18 @@ impl StabilityMonitor {
                 telescoped -= p_top_parent;
             }
             b.kinetic += kinetic_body + rotor;
+            b.closure_scale += (e.norm() + e_parent.norm())
+                * (snap.forces_r[child].norm() + truth.forces[child].norm());
             b.gross += dissipation_body
                 + dissipation_joint
                 + 2.0 * p_bottom.abs()
                 + p_top_joint.abs()
-                + p_top_parent.abs();
+                + p_top_parent.abs()
+                + hold.abs()
+                + integrator.abs();
         }
-        self.environment_flows(controller, truth, &mut boundary, &mut telescoped);
-        self.current.closure = telescoped - boundary;
+        self.environment_flows(b, controller, truth, &mut boundary, &mut telescoped);
+        b.closure = telescoped - boundary;
     }
 
     /// The certificate so far.
@@ -469,7 +586,7 @@ impl StabilityMonitor {
         };
         let max_bound_change = scale(self.max_bound_change, self.max_gross);
         let tolerance = residual_tolerance(max_bound_change);
-        let boundary_mismatch = scale(self.max_closure, self.max_gross);
+        let boundary_mismatch = self.max_closure;
         let boundary_closed = boundary_mismatch <= BOUNDARY_TOLERANCE;
         let theta_in_bounds = self.outside.is_empty();
         let gains_positive = self.first_gain_not_positive.is_none();
@@ -486,6 +603,8 @@ impl StabilityMonitor {
             worst_residual_time: self.worst_time,
             residual_tolerance: tolerance,
             max_bound_change,
+            hold_energy: self.hold_energy,
+            integrator_energy: self.integrator_energy,
             control_period: self.period,
             max_gross_power: self.max_gross,
             theta_in_bounds,
@@ -511,6 +630,7 @@ impl StabilityMonitor {
     /// the body and a boundary term of the whole.
     fn environment_flows(
         &mut self,
+        b: &mut Balance,
         controller: &VdcController,
         truth: &PlantTruth<'_>,
         boundary: &mut f64,
@@ -539,8 +659,9 @@ impl StabilityMonitor {
                 .unwrap_or_else(SpatialVector::zeros);
             let e = snap.velocities_r[body] - truth.velocities[body];
             let p_environment = e.dot(&(true_wrench - known_wrench));
-            self.current.bound[body - 1] -= p_environment;
-            self.current.gross += p_environment.abs();
+            b.bound[body - 1] -= p_environment;
+            b.gross += p_environment.abs();
+            b.closure_scale += e.norm() * (true_wrench.norm() + known_wrench.norm());
             *telescoped -= p_environment;
             *boundary -= p_environment;
         }
@@ -650,6 +771,7 @@ mod tests {
         forces: &'a mut [SpatialVector],
         velocities: &'a mut [SpatialVector],
         external: &'a mut Vec<SpatialVector>,
+        implicit_friction: &'a mut Vec<f64>,
         snapshot: &'a crate::controller::ControlSnapshot,
     }
 
@@ -659,14 +781,16 @@ mod tests {
         load: Option<ExternalLoad>,
         corrupt: impl FnMut(Corrupted<'_>),
     ) -> StabilityReport {
-        certify_at(1000.0, settings, load, corrupt)
+        certify_at(1000.0, settings, load, true, corrupt)
     }
 
-    /// 1 s at `rate` of the closed loop, the certificate fed by `corrupt` from the plant's truth.
+    /// 1 s at `rate` of the closed loop, the certificate fed by `corrupt` from the plant's truth; shown
+    /// the plant just before each update (`ends`) or only just after it.
     fn certify_at(
         rate: f64,
         settings: ControllerSettings,
         load: Option<ExternalLoad>,
+        ends: bool,
         mut corrupt: impl FnMut(Corrupted<'_>),
     ) -> StabilityReport {
         let truth = robot();
@@ -685,30 +809,37 @@ mod tests {
             plant.add_load(load).unwrap();
         }
         let mut monitor = StabilityMonitor::new(&controller, &truth);
-        let (mut tau, mut qdd) = (vec![0.0; truth.dof()], vec![0.0; truth.dof()]);
+        let (mut tau, mut held) = (vec![0.0; truth.dof()], vec![0.0; truth.dof()]);
         let dt = 1.0 / rate;
         for k in 0..=(rate as usize) {
             let (q, qd) = (plant.q().to_vec(), plant.qd().to_vec());
+            held.copy_from_slice(&tau);
             controller.step(k as f64 * dt, &q, &qd, &mut tau).unwrap();
-            plant.accelerations(&tau, &mut qdd).unwrap();
-            let t = plant.cut_forces(&qdd).unwrap();
-            let (mut forces, mut velocities) = (t.forces.to_vec(), t.velocities.to_vec());
-            let mut external = t.external.to_vec();
-            corrupt(Corrupted {
-                forces: &mut forces,
-                velocities: &mut velocities,
-                external: &mut external,
-                snapshot: controller.snapshot(),
-            });
-            let fed = PlantTruth {
-                robot: &truth,
-                q: &q,
-                qd: &qd,
-                forces: &forces,
-                velocities: &velocities,
-                external: &external,
+            // The period that ends now under the held torque, then the next one's start.
+            if k > 0 && ends {
+                let end = |m: &mut StabilityMonitor, fed: &PlantTruth<'_>| {
+                    m.observe_end_of_period(&controller, fed, &held)
+                };
+                feed(
+                    &mut plant,
+                    &mut monitor,
+                    &held,
+                    &controller,
+                    &mut corrupt,
+                    end,
+                );
+            }
+            let start = |m: &mut StabilityMonitor, fed: &PlantTruth<'_>| {
+                m.observe(&controller, fed);
             };
-            monitor.observe(&controller, &fed);
+            feed(
+                &mut plant,
+                &mut monitor,
+                &tau,
+                &controller,
+                &mut corrupt,
+                start,
+            );
             plant.advance(&tau, dt, 2).unwrap();
         }
         let report = monitor.report();
@@ -716,12 +847,47 @@ mod tests {
         report
     }
 
+    /// The plant's truth under `tau`, passed through `corrupt`, handed to the monitor by `observe`.
+    fn feed(
+        plant: &mut Plant,
+        monitor: &mut StabilityMonitor,
+        tau: &[f64],
+        controller: &VdcController,
+        corrupt: &mut impl FnMut(Corrupted<'_>),
+        observe: impl FnOnce(&mut StabilityMonitor, &PlantTruth<'_>),
+    ) {
+        let mut qdd = vec![0.0; tau.len()];
+        plant.accelerations(tau, &mut qdd).unwrap();
+        let t = plant.cut_forces(&qdd).unwrap();
+        let (robot, q, qd) = (t.robot.clone(), t.q.to_vec(), t.qd.to_vec());
+        let (mut forces, mut velocities) = (t.forces.to_vec(), t.velocities.to_vec());
+        let (mut external, mut implicit) = (t.external.to_vec(), t.implicit_friction.to_vec());
+        corrupt(Corrupted {
+            forces: &mut forces,
+            velocities: &mut velocities,
+            external: &mut external,
+            implicit_friction: &mut implicit,
+            snapshot: controller.snapshot(),
+        });
+        let fed = PlantTruth {
+            robot: &robot,
+            q: &q,
+            qd: &qd,
+            forces: &forces,
+            velocities: &velocities,
+            external: &external,
+            implicit_friction: &implicit,
+        };
+        observe(monitor, &fed);
+    }
+
     #[test]
     fn the_residual_is_of_order_dt() {
-        let slow = certify_at(1000.0, settings(&robot()), None, |_| {});
-        let fast = certify_at(4000.0, settings(&robot()), None, |_| {});
+        let slow = certify_at(1000.0, settings(&robot()), None, true, |_| {});
+        let fast = certify_at(4000.0, settings(&robot()), None, true, |_| {});
         assert!(slow.holds && fast.holds);
-        // Measured: 1.65e-2 at 1 kHz, 4.08e-3 at 4 kHz (4.05×); the resolution 1.69e-2 and 4.18e-3.
+        // Measured: 1.59e-2 at 1 kHz, 4.00e-3 at 4 kHz (3.96×), in the first period (the estimates
+        // start moving one period late); the resolution 8.47e-3 and 2.15e-3.
         assert!(
             slow.worst_residual > 3.0 * fast.worst_residual,
             "{slow:?} {fast:?}"
@@ -749,7 +915,7 @@ mod tests {
                 *f = *f * 1000.0 + SpatialVector::repeat(i as f64);
             }
         });
-        // Measured: 11.6 × the tolerance.
+        // Measured: 12.0 × the tolerance.
         assert!(
             !r.holds && r.worst_residual > 5.0 * r.residual_tolerance,
             "{r:?}"
@@ -798,6 +964,36 @@ mod tests {
         let r = certify(settings(&robot()), Some(payload), |c| c.external.clear());
         assert!(!r.holds, "{r:?}");
         assert_eq!(r.worst_subsystem, "body arm");
+    }
+
+    /// Exact estimates, frozen: the tracking error is the zero-order hold's alone, so every virtual power
+    /// is of the hold's size. Each period's integral has to run to the plant just before the update and
+    /// count the hold's and the implicit friction step's power: through the state after the update the
+    /// same run fails, and without the friction step its residual is a hundred times larger.
+    #[test]
+    fn where_the_model_is_exact_the_sampled_loop_is_its_own_input() {
+        let exact = || {
+            let mut s = settings(&robot());
+            s.adaptive = false;
+            s.bounds.initial_fraction = 1.0;
+            s
+        };
+        let r = certify(exact(), None, |_| {});
+        assert!(r.holds, "{}", r.verdict());
+        // Measured: 6.5e-4 within 0.71 (the integrand changes by its own size within a period here,
+        // the hold growing from zero at each update, so the trapezoid's resolution is coarse).
+        assert!(r.worst_residual < 2e-3, "{r:?}");
+        assert!(r.hold_energy != 0.0 && r.integrator_energy != 0.0, "{r:?}");
+        // Measured: 8.9e-2 > 6.2e-2 through the state after each update.
+        let after_the_update = certify_at(1000.0, exact(), None, false, |_| {});
+        assert!(!after_the_update.holds, "{after_the_update:?}");
+        assert_eq!(after_the_update.worst_subsystem, "body arm");
+        // Measured: 6.9e-2 at joint shoulder, 107 times the residual with the step counted.
+        let without_the_step = certify(exact(), None, |c| c.implicit_friction.clear());
+        assert!(
+            without_the_step.worst_residual > 30.0 * r.worst_residual,
+            "{without_the_step:?}"
+        );
     }
 
     #[test]

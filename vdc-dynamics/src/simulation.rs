@@ -159,6 +159,8 @@ pub struct Simulator<'a> {
     tail_start: f64,
     step: usize,
     tau: Vec<f64>,
+    /// The torque held over the period that ends at the current step (the previous step's).
+    held: Vec<f64>,
     qdd: Vec<f64>,
     q: Vec<f64>,
     qd: Vec<f64>,
@@ -196,6 +198,7 @@ impl<'a> Simulator<'a> {
             tail_start: 0.5 * settings.duration,
             step: 0,
             tau: vec![0.0; n],
+            held: vec![0.0; n],
             qdd: vec![0.0; n],
             q: vec![0.0; n],
             qd: vec![0.0; n],
@@ -240,9 +243,17 @@ impl<'a> Simulator<'a> {
         let t = step as f64 * self.dt;
         self.q.copy_from_slice(self.plant.q());
         self.qd.copy_from_slice(self.plant.qd());
+        self.held.copy_from_slice(&self.tau);
         self.controller.step(t, &self.q, &self.qd, &mut self.tau)?;
         let nu_total = match self.monitor.as_mut() {
             Some(monitor) => {
+                // The period that ends now, under the torque it was held at; then the new period's
+                // start under the new torque (the plant keeps the latter for its next integration step).
+                if step > 0 {
+                    self.plant.accelerations(&self.held, &mut self.qdd)?;
+                    let truth = self.plant.cut_forces(&self.qdd)?;
+                    monitor.observe_end_of_period(self.controller, &truth, &self.held);
+                }
                 self.plant.accelerations(&self.tau, &mut self.qdd)?;
                 let truth = self.plant.cut_forces(&self.qdd)?;
                 Some(monitor.observe(self.controller, &truth))

@@ -539,6 +539,7 @@ fn the_certificate_parameter_term_falls_as_the_torques_of_exact_and_estimated_mo
                 forces: &zero_forces,
                 velocities: &velocities,
                 external: &[],
+                implicit_friction: &[],
             };
             let before = monitor.observe(&c, &state);
             c.step(dt, &q, &qd, &mut tau).unwrap();
