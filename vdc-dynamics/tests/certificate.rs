@@ -196,8 +196,8 @@ fn holds_on_the_paper_experiment_with_a_residual_of_order_dt() {
         assert!(r.holds, "{}", r.verdict());
         assert!(r.theta_in_bounds && r.gains_positive && r.boundary_closed);
     }
-    // Measured: worst residual 2.52e-3 at 1 kHz, 6.22e-4 at 4 kHz (4.0×), against tolerances 4.7e-3
-    // and 1.15e-3.
+    // Measured: worst residual 2.10e-3 at 1 kHz, 5.27e-4 at 4 kHz (4.0×), against tolerances 3.5e-3
+    // and 8.6e-4 (both in the first period, where the estimates start moving one period late).
     assert!(slow.worst_residual < 7.5e-3, "{slow:?}");
     assert!(fast.worst_residual < 1.9e-3, "{fast:?}");
     assert!(slow.worst_residual > 3.0 * fast.worst_residual);
@@ -216,7 +216,7 @@ fn holds_on_a_spatial_robot_under_gravity_with_a_residual_of_order_dt() {
     for r in [&slow, &fast] {
         assert!(r.holds, "{}", r.verdict());
     }
-    // Measured: worst residual 1.30e-3 at 1 kHz, 3.26e-4 at 4 kHz (4.0×), against tolerances 6.5e-3
+    // Measured: worst residual 1.23e-3 at 1 kHz, 3.19e-4 at 4 kHz (3.9×), against tolerances 6.6e-3
     // and 1.7e-3; all increases of ν_total together 2.4e-2 and 3.1e-3 of the largest kinetic error energy.
     assert!(slow.worst_residual < 3.9e-3 && fast.worst_residual < 1.0e-3);
     assert!(slow.worst_residual > 3.0 * fast.worst_residual);
