@@ -6,7 +6,7 @@
 
 use nalgebra::DMatrix;
 use vdc_graph::kinematics::{BodyMotion, BodyVisitor, JointRates, Root, forward_pass};
-use vdc_graph::propagation::back_propagate_forces;
+use vdc_graph::propagation::backward_pass;
 use vdc_graph::spatial::{SpatialVector, Transform, spatial};
 
 use crate::actuator::Actuator;
@@ -273,10 +273,11 @@ pub(crate) fn newton_euler(
         forces: &mut ws.forces,
     };
     forward_pass(model, root, rates, &mut motion, &mut net);
-    back_propagate_forces(model, &ws.placements, &mut ws.forces, tau);
-    for (j, actuator) in robot.actuators().iter().enumerate() {
-        tau[j] += actuator.rotor_inertia * qdd[j] + friction(actuator, qd[j]);
-    }
+    let actuators = robot.actuators();
+    backward_pass(model, &ws.placements, &mut ws.forces, |j, share| {
+        let actuator = &actuators[j];
+        tau[j] = share + actuator.rotor_inertia * qdd[j] + friction(actuator, qd[j]);
+    });
 }
 
 /// Every body's net force in the actual motion, `F* = M d/dt V + V ×* (M V) - F_e`, formed as soon as the

@@ -123,49 +123,77 @@ pub fn forward_pass<V: BodyVisitor>(
     motion: &mut BodyMotion<'_>,
     visitor: &mut V,
 ) {
-    motion.velocities_r[0] = root.velocity;
-    motion.accelerations_r[0] = root.acceleration;
-    if let Some(v) = motion.velocities.as_deref_mut() {
+    // The slices as locals: their addresses and lengths stay in registers across the loop's stores.
+    let JointRates { q, qd, qd_r, qdd_r } = rates;
+    let BodyMotion {
+        placements,
+        velocities_r,
+        accelerations_r,
+        velocities,
+    } = motion;
+    let mut measured = velocities.as_deref_mut();
+    velocities_r[0] = root.velocity;
+    accelerations_r[0] = root.acceleration;
+    if let Some(v) = measured.as_deref_mut() {
         v[0] = root.velocity;
     }
     visitor.visit(0, &root.velocity, &root.velocity, &root.acceleration);
     for (j, joint) in model.compiled_joints().iter().enumerate() {
-        crate::specialized!(joint.class, forward_step(joint, j, &rates, motion, visitor));
+        let (b, p) = (j + 1, joint.parent);
+        let parent = Parent {
+            v_r: &velocities_r[p],
+            a_r: &accelerations_r[p],
+            v: measured.as_deref().map(|m| &m[p]),
+        };
+        let rates = [q[j], qd[j], qd_r[j], qdd_r[j]];
+        let step = crate::specialized!(joint.class, forward_step(joint, rates, parent));
+        let v = match (measured.as_deref_mut(), step.v) {
+            (Some(m), Some(v)) => {
+                m[b] = v;
+                v
+            }
+            _ => step.v_r,
+        };
+        visitor.visit(b, &v, &step.v_r, &step.a_r);
+        placements[b] = step.x;
+        velocities_r[b] = step.v_r;
+        accelerations_r[b] = step.a_r;
     }
 }
 
-/// One step of [`forward_pass`] for joint `j` of class `C`.
+/// The parent body's motion as one step of [`forward_pass`] reads it.
+struct Parent<'a> {
+    v_r: &'a SpatialVector,
+    a_r: &'a SpatialVector,
+    v: Option<&'a SpatialVector>,
+}
+
+/// One body's motion from one step of [`forward_pass`].
+struct Step {
+    x: Transform,
+    v_r: SpatialVector,
+    a_r: SpatialVector,
+    v: Option<SpatialVector>,
+}
+
+/// One step of [`forward_pass`] for a joint of class `C` at rates `[q, q̇, q̇_r, q̈_r]`.
 #[inline(always)]
-fn forward_step<const C: u8>(
-    joint: &CompiledJoint,
-    j: usize,
-    rates: &JointRates<'_>,
-    motion: &mut BodyMotion<'_>,
-    visitor: &mut impl BodyVisitor,
-) {
+fn forward_step<const C: u8>(joint: &CompiledJoint, rates: [f64; 4], parent: Parent<'_>) -> Step {
     let class = JointClass::from_code(C);
-    let (b, p) = (j + 1, joint.parent);
-    let qd = rates.qd[j];
-    let x = joint.placement_as(class, rates.q[j]);
-    let carried = joint.velocity_to_child_as(class, &x, &motion.velocities_r[p]);
-    let mut a = joint.velocity_to_child_as(class, &x, &motion.accelerations_r[p]);
-    joint.add_motion_as(class, &mut a, rates.qdd_r[j]);
-    joint.add_motion_cross_as(class, &mut a, &carried, qd);
+    let [q, qd, qd_r, qdd_r] = rates;
+    let x = joint.placement_as(class, q);
+    let carried = joint.velocity_to_child_as(class, &x, parent.v_r);
+    let mut a_r = joint.velocity_to_child_as(class, &x, parent.a_r);
+    joint.add_motion_as(class, &mut a_r, qdd_r);
+    joint.add_motion_cross_as(class, &mut a_r, &carried, qd);
     let mut v_r = carried;
-    joint.add_motion_as(class, &mut v_r, rates.qd_r[j]);
-    let v = match motion.velocities.as_deref_mut() {
-        Some(measured) => {
-            let mut v = joint.velocity_to_child_as(class, &x, &measured[p]);
-            joint.add_motion_as(class, &mut v, qd);
-            measured[b] = v;
-            v
-        }
-        None => v_r,
-    };
-    visitor.visit(b, &v, &v_r, &a);
-    motion.placements[b] = x;
-    motion.velocities_r[b] = v_r;
-    motion.accelerations_r[b] = a;
+    joint.add_motion_as(class, &mut v_r, qd_r);
+    let v = parent.v.map(|parent_v| {
+        let mut v = joint.velocity_to_child_as(class, &x, parent_v);
+        joint.add_motion_as(class, &mut v, qd);
+        v
+    });
+    Step { x, v_r, a_r, v }
 }
 
 #[cfg(test)]

@@ -29,12 +29,27 @@ pub fn back_propagate_forces(
     forces: &mut [SpatialVector],
     efforts: &mut [f64],
 ) {
+    backward_pass(model, placements, forces, |j, effort| efforts[j] = effort);
+}
+
+/// [`back_propagate_forces`] handing each joint's effort `S_jᵀ ^{B_j}F` to `effort(j, ·)` as soon as it is
+/// known, tips to root, for a caller that adds terms of its own (a joint's rotor inertia and friction).
+#[inline(always)]
+pub fn backward_pass(
+    model: &Model,
+    placements: &[Transform],
+    forces: &mut [SpatialVector],
+    mut effort: impl FnMut(usize, f64),
+) {
     for (j, joint) in model.compiled_joints().iter().enumerate().rev() {
-        efforts[j] = crate::specialized!(joint.class, backward_step(joint, j, placements, forces));
+        effort(
+            j,
+            crate::specialized!(joint.class, backward_step(joint, j, placements, forces)),
+        );
     }
 }
 
-/// One step of [`back_propagate_forces`] for joint `j` of class `C`: carries the cut force to the parent
+/// One step of [`backward_pass`] for joint `j` of class `C`: carries the cut force to the parent
 /// and returns the joint's share `Sᵀ F`.
 #[inline(always)]
 fn backward_step<const C: u8>(
