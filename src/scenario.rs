@@ -11,7 +11,8 @@ use serde::Deserialize;
 use thiserror::Error;
 use vdc_dynamics::trajectory::{ConstantTrajectory, ExpressionTrajectory, JointTrajectory};
 use vdc_dynamics::{
-    Actuator, BoundRule, ControllerSettings, GainRule, Parameterization, Robot, SimulationSettings,
+    Actuator, BoundRule, ControllerSettings, GainRule, ParameterLayout, Parameterization, Robot,
+    SimulationSettings,
 };
 use vdc_graph::Model;
 
@@ -433,9 +434,139 @@ impl Checker<'_> {
     }
 }
 
+/// A checked scenario from its parsed file: run timing and gravities, the robot, the controller's gain
+/// rule and adaptation, each joint's actuator, trajectory and start, the plant, the controller's
+/// settings with every override, and the loads.
 fn build(raw: ScenarioFile, path: &Path, base: &Path) -> Result<Scenario, ScenarioError> {
     let file = path.display().to_string();
     let check = Checker { file: &file };
+    let simulation = check_timing(&check, &raw)?;
+    let (gravity, controller_gravity) = check_gravities(&check, &raw)?;
+    let mut warnings = Vec::new();
+    let robot_file = base.join(&raw.robot);
+    let model = load_robot(&check, &raw, &robot_file)?;
+    let choices = check_gain_choices(&check, &raw.controller, &raw.adaptation)?;
+    let adaptation = check_adaptation(&check, &raw.adaptation, choices.parameterization)?;
+    if adaptation.bounds.excludes_nominal() {
+        warnings.push(format!(
+            "{file}: adaptation: the bounds [{}, {}] × nominal leave out the nominal parameters, which this scenario's plant has: the stability theorem's assumption is broken and the certificate will say so",
+            adaptation.bounds.lower_fraction, adaptation.bounds.upper_fraction
+        ));
+    }
+    let default_actuator = check_default_actuator(&check, &raw.actuators)?;
+    let coulomb_smoothing = check.non_negative(
+        "controller.coulomb_smoothing",
+        raw.controller
+            .coulomb_smoothing
+            .unwrap_or(default_actuator.coulomb_smoothing),
+    )?;
+    let joints = check_joints(&check, &raw, &model, &default_actuator)?;
+    let (plant, armature_floors) =
+        build_plant(&check, model, gravity, joints.actuators, &joints.q0)?;
+
+    let (mut controller, gain_scale) = controller_settings(
+        &check,
+        &raw,
+        &plant,
+        simulation.control_rate,
+        &joints.q0,
+        &choices,
+        &adaptation,
+    )?;
+    controller.coulomb_smoothing = coulomb_smoothing;
+    apply_joint_gains(
+        &check,
+        &raw,
+        plant.model(),
+        &choices,
+        &adaptation,
+        &mut controller,
+    )?;
+    let payloads = check_loads(&check, &raw.loads, plant.model())?;
+    let name = raw.name.unwrap_or_else(|| {
+        path.file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_else(|| "scenario".to_string())
+    });
+    Ok(Scenario {
+        file: path.to_path_buf(),
+        name,
+        robot_file,
+        plant,
+        controller_gravity,
+        warnings,
+        controller,
+        trajectories: joints.trajectories,
+        initial_q: joints.q0,
+        initial_qd: joints.qd0,
+        simulation,
+        rho_body_weights: adaptation.rho_body_weights,
+        armature_floors,
+        gain_scale,
+        payloads,
+    })
+}
+
+/// The plant's gravity (Earth's by default) and the controller's (the plant's by default).
+fn check_gravities(
+    check: &Checker<'_>,
+    raw: &ScenarioFile,
+) -> Result<([f64; 3], [f64; 3]), ScenarioError> {
+    let gravity = match &raw.gravity {
+        None => vdc_dynamics::robot::EARTH_GRAVITY,
+        Some(g) => check.vector3("gravity", g)?,
+    };
+    let controller_gravity = match &raw.controller.gravity {
+        None => gravity,
+        Some(g) => check.vector3("controller.gravity", g)?,
+    };
+    Ok((gravity, controller_gravity))
+}
+
+/// The controller's settings from the gain rule on `plant` at `q0`, with the rule's scale: its
+/// parameterization, adaptation and bounds, and the scale-free adaptation gains unless the scenario
+/// gives uniform ones.
+fn controller_settings(
+    check: &Checker<'_>,
+    raw: &ScenarioFile,
+    plant: &Robot,
+    control_rate: f64,
+    q0: &[f64],
+    choices: &GainChoices,
+    adaptation: &AdaptationChoices,
+) -> Result<(ControllerSettings, f64), ScenarioError> {
+    let derived = vdc_dynamics::gains::derive_gains(plant, q0, control_rate, &choices.rule)
+        .map_err(|e| check.error("controller", e.to_string()))?;
+    let mut controller = ControllerSettings {
+        parameterization: choices.parameterization,
+        adaptive: raw.adaptation.enabled.unwrap_or(true),
+        bounds: adaptation.bounds,
+        // The controller models viscous friction whenever its nominal model has some.
+        viscous: raw
+            .controller
+            .viscous
+            .unwrap_or(plant.actuators().iter().any(|a| a.viscous > 0.0)),
+        ..derived.settings
+    };
+    let uniform = adaptation.rho_body.is_some() || adaptation.rho_joint.is_some();
+    controller.adaptation_gains = (!uniform).then(|| {
+        vdc_dynamics::gains::adaptation_gains(
+            plant,
+            &derived.effective_inertias,
+            choices.rule.lambda.min(control_rate / 50.0),
+            choices.rule.adaptation_bandwidth,
+            choices.parameterization,
+            controller.viscous,
+        )
+    });
+    Ok((controller, derived.scale))
+}
+
+/// Duration, control rate and plant substeps, with the run's length capped at 1e8 control steps.
+fn check_timing(
+    check: &Checker<'_>,
+    raw: &ScenarioFile,
+) -> Result<SimulationSettings, ScenarioError> {
     let duration = check.positive("duration", raw.duration)?;
     let control_rate = check.positive("control_rate", raw.control_rate)?;
     if duration * control_rate > 1e8 {
@@ -449,18 +580,22 @@ fn build(raw: ScenarioFile, path: &Path, base: &Path) -> Result<Scenario, Scenar
         Some(n) if (1..=1000).contains(&n) => n as usize,
         Some(n) => return Err(check.error("plant_substeps", format!("{n} must be in 1..=1000"))),
     };
-    let gravity = match &raw.gravity {
-        None => vdc_dynamics::robot::EARTH_GRAVITY,
-        Some(g) => check.vector3("gravity", g)?,
-    };
-    let controller_gravity = match &raw.controller.gravity {
-        None => gravity,
-        Some(g) => check.vector3("controller.gravity", g)?,
-    };
-    let mut warnings = Vec::new();
-    let robot_file = base.join(&raw.robot);
-    let model = Model::from_urdf_file(&robot_file).map_err(|source| ScenarioError::Robot {
-        file: file.clone(),
+    Ok(SimulationSettings {
+        duration,
+        control_rate,
+        plant_substeps,
+        certify: true,
+    })
+}
+
+/// The robot's model, once every `[joints.<name>]` section names one of its movable joints.
+fn load_robot(
+    check: &Checker<'_>,
+    raw: &ScenarioFile,
+    robot_file: &Path,
+) -> Result<Model, ScenarioError> {
+    let model = Model::from_urdf_file(robot_file).map_err(|source| ScenarioError::Robot {
+        file: check.file.to_string(),
         source: Box::new(source),
     })?;
     for name in raw.joints.keys() {
@@ -474,9 +609,26 @@ fn build(raw: ScenarioFile, path: &Path, base: &Path) -> Result<Scenario, Scenar
             ));
         }
     }
+    Ok(model)
+}
 
-    // Controller: the gain rule of vdc_dynamics::gains, with the scenario's knobs and overrides.
-    let c = &raw.controller;
+/// The scenario-wide controller choices: the gain rule with the scenario's knobs, and the overrides
+/// that replace its results on every joint.
+struct GainChoices {
+    rule: GainRule,
+    parameterization: Parameterization,
+    lambda: Option<f64>,
+    k_joint: Option<f64>,
+    k_body: Option<[f64; 6]>,
+}
+
+/// The gain rule of `vdc_dynamics::gains` with the `[controller]` and `[adaptation]` knobs, refusing a
+/// gain given both directly and through its bandwidth.
+fn check_gain_choices(
+    check: &Checker<'_>,
+    c: &ControllerSection,
+    a: &AdaptationSection,
+) -> Result<GainChoices, ScenarioError> {
     let default_rule = GainRule::default();
     let body_bandwidth = match (c.body_bandwidth, c.k_body_bandwidth) {
         (Some(_), Some(_)) => {
@@ -501,11 +653,10 @@ fn build(raw: ScenarioFile, path: &Path, base: &Path) -> Result<Scenario, Scenar
             "give either k_joint or joint_bandwidth, not both",
         ));
     }
-    let lambda = match c.lambda {
-        Some(v) => Some(check.positive("controller.lambda", v)?),
-        None => None,
-    };
-    let a = &raw.adaptation;
+    let lambda = c
+        .lambda
+        .map(|v| check.positive("controller.lambda", v))
+        .transpose()?;
     let rule = GainRule {
         joint_bandwidth: match c.joint_bandwidth {
             Some(v) => check.non_negative("controller.joint_bandwidth", v)?,
@@ -519,14 +670,15 @@ fn build(raw: ScenarioFile, path: &Path, base: &Path) -> Result<Scenario, Scenar
         },
         ..default_rule
     };
-    let k_joint = match c.k_joint {
-        Some(v) => Some(check.non_negative("controller.k_joint", v)?),
-        None => None,
-    };
-    let k_body = match &c.k_body {
-        Some(g) => Some(check.gain6("controller.k_body", g)?),
-        None => None,
-    };
+    let k_joint = c
+        .k_joint
+        .map(|v| check.non_negative("controller.k_joint", v))
+        .transpose()?;
+    let k_body = c
+        .k_body
+        .as_ref()
+        .map(|g| check.gain6("controller.k_body", g))
+        .transpose()?;
     let parameterization = match c.parameterization.as_deref() {
         None | Some("zhu13") => Parameterization::Zhu13,
         Some("physical10") => Parameterization::Physical10,
@@ -537,24 +689,51 @@ fn build(raw: ScenarioFile, path: &Path, base: &Path) -> Result<Scenario, Scenar
             ));
         }
     };
+    Ok(GainChoices {
+        rule,
+        parameterization,
+        lambda,
+        k_joint,
+        k_body,
+    })
+}
+
+/// The `[adaptation]` section checked: bounds, uniform gains (which replace the scale-free rule) and
+/// per-parameter weights.
+struct AdaptationChoices {
+    bounds: BoundRule,
+    rho_body: Option<f64>,
+    rho_joint: Option<f64>,
+    rho_body_weights: Option<Vec<f64>>,
+}
+
+/// Checks the `[adaptation]` keys: the bandwidth or uniform gains, not both; bounds that `BoundRule`
+/// accepts; one weight per body parameter of `parameterization`.
+fn check_adaptation(
+    check: &Checker<'_>,
+    a: &AdaptationSection,
+    parameterization: Parameterization,
+) -> Result<AdaptationChoices, ScenarioError> {
     if a.bandwidth.is_some() && (a.rho.is_some() || a.rho_body.is_some() || a.rho_joint.is_some()) {
         return Err(check.error(
             "adaptation.bandwidth",
             "give either the bandwidth (the scale-free rule) or rho / rho_body / rho_joint, not both",
         ));
     }
-    let uniform_rho = match a.rho {
-        Some(v) => Some(check.non_negative("adaptation.rho", v)?),
-        None => None,
-    };
-    let rho_body = match a.rho_body.or(uniform_rho) {
-        Some(v) => Some(check.non_negative("adaptation.rho_body", v)?),
-        None => None,
-    };
-    let rho_joint = match a.rho_joint.or(uniform_rho) {
-        Some(v) => Some(check.non_negative("adaptation.rho_joint", v)?),
-        None => None,
-    };
+    let uniform_rho = a
+        .rho
+        .map(|v| check.non_negative("adaptation.rho", v))
+        .transpose()?;
+    let rho_body = a
+        .rho_body
+        .or(uniform_rho)
+        .map(|v| check.non_negative("adaptation.rho_body", v))
+        .transpose()?;
+    let rho_joint = a
+        .rho_joint
+        .or(uniform_rho)
+        .map(|v| check.non_negative("adaptation.rho_joint", v))
+        .transpose()?;
     let bounds = BoundRule {
         initial_fraction: check.finite(
             "adaptation.initial_fraction",
@@ -570,12 +749,6 @@ fn build(raw: ScenarioFile, path: &Path, base: &Path) -> Result<Scenario, Scenar
     bounds
         .validate()
         .map_err(|e| check.error("adaptation", e.to_string()))?;
-    if bounds.excludes_nominal() {
-        warnings.push(format!(
-            "{file}: adaptation: the bounds [{}, {}] × nominal leave out the nominal parameters, which this scenario's plant has: the stability theorem's assumption is broken and the certificate will say so",
-            bounds.lower_fraction, bounds.upper_fraction
-        ));
-    }
     let rho_body_weights = match &a.rho_body_weights {
         None => None,
         Some(w) => {
@@ -595,8 +768,20 @@ fn build(raw: ScenarioFile, path: &Path, base: &Path) -> Result<Scenario, Scenar
             Some(w.clone())
         }
     };
-    let act = &raw.actuators;
-    let default_actuator = Actuator {
+    Ok(AdaptationChoices {
+        bounds,
+        rho_body,
+        rho_joint,
+        rho_body_weights,
+    })
+}
+
+/// The `[actuators]` section: every joint's actuator unless its own section says otherwise.
+fn check_default_actuator(
+    check: &Checker<'_>,
+    act: &ActuatorSection,
+) -> Result<Actuator, ScenarioError> {
+    Ok(Actuator {
         rotor_inertia: check
             .non_negative("actuators.rotor_inertia", act.rotor_inertia.unwrap_or(0.0))?,
         coulomb: check.non_negative("actuators.coulomb", act.coulomb.unwrap_or(0.0))?,
@@ -605,86 +790,138 @@ fn build(raw: ScenarioFile, path: &Path, base: &Path) -> Result<Scenario, Scenar
             "actuators.coulomb_smoothing",
             act.coulomb_smoothing.unwrap_or(0.01),
         )?,
-    };
-    let coulomb_smoothing = check.non_negative(
-        "controller.coulomb_smoothing",
-        c.coulomb_smoothing
-            .unwrap_or(default_actuator.coulomb_smoothing),
-    )?;
+    })
+}
 
-    // Per joint: actuator, trajectory and initial state.
+/// Per joint, in model order: its actuator, desired trajectory and initial state.
+struct JointSetup {
+    actuators: Vec<Actuator>,
+    trajectories: Vec<Box<dyn JointTrajectory>>,
+    q0: Vec<f64>,
+    qd0: Vec<f64>,
+}
+
+/// Every joint's `[joints.<name>]` section (or none) checked into its actuator, trajectory and start.
+fn check_joints(
+    check: &Checker<'_>,
+    raw: &ScenarioFile,
+    model: &Model,
+    default_actuator: &Actuator,
+) -> Result<JointSetup, ScenarioError> {
     let n = model.dof();
-    let mut actuators = Vec::with_capacity(n);
-    let mut trajectories: Vec<Box<dyn JointTrajectory>> = Vec::with_capacity(n);
-    let mut initial_q = Vec::with_capacity(n);
-    let mut initial_qd = Vec::with_capacity(n);
+    let mut setup = JointSetup {
+        actuators: Vec::with_capacity(n),
+        trajectories: Vec::with_capacity(n),
+        q0: Vec::with_capacity(n),
+        qd0: Vec::with_capacity(n),
+    };
     let empty = JointSection::default();
     for joint in model.joints() {
-        let name = &joint.name;
-        let section = raw.joints.get(name).unwrap_or(&empty);
-        let key = |k: &str| format!("joints.{name}.{k}");
-        // Friction: the joint's key, else the [actuators] key, else the URDF's <dynamics>, else none.
-        let urdf = joint
-            .dynamics
-            .filter(|_| act.urdf_friction.unwrap_or(true))
-            .unwrap_or_default();
-        actuators.push(Actuator {
-            rotor_inertia: match section.rotor_inertia {
-                Some(v) => check.non_negative(&key("rotor_inertia"), v)?,
-                None => default_actuator.rotor_inertia,
-            },
-            coulomb: match (section.coulomb, act.coulomb) {
-                (Some(v), _) => check.non_negative(&key("coulomb"), v)?,
-                (None, Some(_)) => default_actuator.coulomb,
-                (None, None) => urdf.friction,
-            },
-            viscous: match (section.viscous, act.viscous) {
-                (Some(v), _) => check.non_negative(&key("viscous"), v)?,
-                (None, Some(_)) => default_actuator.viscous,
-                (None, None) => urdf.damping,
-            },
-            coulomb_smoothing: default_actuator.coulomb_smoothing,
-        });
-        let desired: Option<ExpressionTrajectory> = match &section.desired {
-            Some(text) => Some(
-                // The run starts at t = 0, where the controller needs q̇_d and q̈_d too.
-                ExpressionTrajectory::parse(text)
-                    .and_then(|desired| desired.check_finite_at(0.0).map(|()| desired))
-                    .map_err(|e| check.error(&key("desired"), e.to_string()))?,
-            ),
-            None => None,
-        };
-        let start = desired.as_ref().map(|d| d.evaluate(0.0));
-        // A start taken from the trajectory must be finite: `sqrt(t)` has no velocity at t = 0.
-        let from_start = |value: f64, what: &str, override_key: &str| {
-            if value.is_finite() {
-                Ok(value)
-            } else {
-                Err(check.error(
-                    &key("desired"),
-                    format!(
-                        "its {what} at t = 0 is {value}, not a finite number; give joints.{name}.{override_key} or a trajectory that is smooth at t = 0"
-                    ),
-                ))
-            }
-        };
-        let q0 = match (section.initial, start) {
-            (Some(v), _) => check.finite(&key("initial"), v)?,
-            (None, Some(s)) => from_start(s.position, "position", "initial")?,
-            (None, None) => 0.0,
-        };
-        let qd0 = match (section.initial_velocity, start) {
-            (Some(v), _) => check.finite(&key("initial_velocity"), v)?,
-            (None, Some(s)) => from_start(s.velocity, "velocity", "initial_velocity")?,
-            (None, None) => 0.0,
-        };
-        initial_q.push(q0);
-        initial_qd.push(qd0);
-        trajectories.push(match desired {
+        let section = raw.joints.get(&joint.name).unwrap_or(&empty);
+        setup.actuators.push(joint_actuator(
+            check,
+            joint,
+            section,
+            &raw.actuators,
+            default_actuator,
+        )?);
+        let (desired, q0, qd0) = joint_motion(check, &joint.name, section)?;
+        setup.q0.push(q0);
+        setup.qd0.push(qd0);
+        setup.trajectories.push(match desired {
             Some(d) => Box::new(d),
             None => Box::new(ConstantTrajectory(q0)),
         });
     }
+    Ok(setup)
+}
+
+/// One joint's actuator. Friction: the joint's key, else the `[actuators]` key, else the URDF's
+/// `<dynamics>`, else none.
+fn joint_actuator(
+    check: &Checker<'_>,
+    joint: &vdc_graph::model::Joint,
+    section: &JointSection,
+    act: &ActuatorSection,
+    default_actuator: &Actuator,
+) -> Result<Actuator, ScenarioError> {
+    let key = |k: &str| format!("joints.{}.{k}", joint.name);
+    let urdf = joint
+        .dynamics
+        .filter(|_| act.urdf_friction.unwrap_or(true))
+        .unwrap_or_default();
+    Ok(Actuator {
+        rotor_inertia: match section.rotor_inertia {
+            Some(v) => check.non_negative(&key("rotor_inertia"), v)?,
+            None => default_actuator.rotor_inertia,
+        },
+        coulomb: match (section.coulomb, act.coulomb) {
+            (Some(v), _) => check.non_negative(&key("coulomb"), v)?,
+            (None, Some(_)) => default_actuator.coulomb,
+            (None, None) => urdf.friction,
+        },
+        viscous: match (section.viscous, act.viscous) {
+            (Some(v), _) => check.non_negative(&key("viscous"), v)?,
+            (None, Some(_)) => default_actuator.viscous,
+            (None, None) => urdf.damping,
+        },
+        coulomb_smoothing: default_actuator.coulomb_smoothing,
+    })
+}
+
+/// One joint's desired trajectory (if given) and its initial position and velocity: the section's
+/// values, else the trajectory's at t = 0, else rest at 0.
+fn joint_motion(
+    check: &Checker<'_>,
+    name: &str,
+    section: &JointSection,
+) -> Result<(Option<ExpressionTrajectory>, f64, f64), ScenarioError> {
+    let key = |k: &str| format!("joints.{name}.{k}");
+    let desired: Option<ExpressionTrajectory> = match &section.desired {
+        Some(text) => Some(
+            // The run starts at t = 0, where the controller needs q̇_d and q̈_d too.
+            ExpressionTrajectory::parse(text)
+                .and_then(|desired| desired.check_finite_at(0.0).map(|()| desired))
+                .map_err(|e| check.error(&key("desired"), e.to_string()))?,
+        ),
+        None => None,
+    };
+    let start = desired.as_ref().map(|d| d.evaluate(0.0));
+    // A start taken from the trajectory must be finite: `sqrt(t)` has no velocity at t = 0.
+    let from_start = |value: f64, what: &str, override_key: &str| {
+        if value.is_finite() {
+            Ok(value)
+        } else {
+            Err(check.error(
+                &key("desired"),
+                format!(
+                    "its {what} at t = 0 is {value}, not a finite number; give joints.{name}.{override_key} or a trajectory that is smooth at t = 0"
+                ),
+            ))
+        }
+    };
+    let q0 = match (section.initial, start) {
+        (Some(v), _) => check.finite(&key("initial"), v)?,
+        (None, Some(s)) => from_start(s.position, "position", "initial")?,
+        (None, None) => 0.0,
+    };
+    let qd0 = match (section.initial_velocity, start) {
+        (Some(v), _) => check.finite(&key("initial_velocity"), v)?,
+        (None, Some(s)) => from_start(s.velocity, "velocity", "initial_velocity")?,
+        (None, None) => 0.0,
+    };
+    Ok((desired, q0, qd0))
+}
+
+/// The plant: the model under `gravity` with each joint's actuator, and an armature on every joint
+/// that moves no inertia at `q0` (plant and controller model alike).
+fn build_plant(
+    check: &Checker<'_>,
+    model: Model,
+    gravity: [f64; 3],
+    actuators: Vec<Actuator>,
+    q0: &[f64],
+) -> Result<(Robot, Vec<(String, f64)>), ScenarioError> {
     let mut plant = Robot::new(model)
         .with_gravity(gravity)
         .map_err(|e| check.error("gravity", e.to_string()))?;
@@ -694,77 +931,69 @@ fn build(raw: ScenarioFile, path: &Path, base: &Path) -> Result<Scenario, Scenar
             .with_actuator(&name, actuator)
             .map_err(|e| check.error(&format!("joints.{name}"), e.to_string()))?;
     }
-    // A joint that moves no inertia gets an armature (plant and controller model alike).
-    let (plant, armature_floors) = vdc_dynamics::gains::with_armature_floors(plant, &initial_q)
-        .map_err(|e| check.error("robot", e.to_string()))?;
+    vdc_dynamics::gains::with_armature_floors(plant, q0)
+        .map_err(|e| check.error("robot", e.to_string()))
+}
 
-    let derived = vdc_dynamics::gains::derive_gains(&plant, &initial_q, control_rate, &rule)
-        .map_err(|e| check.error("controller", e.to_string()))?;
-    let mut controller = ControllerSettings {
-        parameterization,
-        adaptive: a.enabled.unwrap_or(true),
-        bounds,
-        coulomb_smoothing,
-        // The controller models viscous friction whenever its nominal model has some.
-        viscous: c
-            .viscous
-            .unwrap_or(plant.actuators().iter().any(|a| a.viscous > 0.0)),
-        ..derived.settings
-    };
-    let columns = if controller.viscous { 3 } else { 2 };
-    controller.adaptation_gains = if rho_body.is_some() || rho_joint.is_some() {
-        None
-    } else {
-        Some(vdc_dynamics::gains::adaptation_gains(
-            &plant,
-            &derived.effective_inertias,
-            rule.lambda.min(control_rate / 50.0),
-            rule.adaptation_bandwidth,
-            parameterization,
-            controller.viscous,
-        ))
-    };
-    let p = parameterization.len();
-    let model = plant.model();
+/// Each joint's gains: its own section's keys, else the scenario-wide overrides, else the rule's. A
+/// joint's own ρ replaces the rule's for its body's and its actuator's parameters.
+fn apply_joint_gains(
+    check: &Checker<'_>,
+    raw: &ScenarioFile,
+    model: &Model,
+    choices: &GainChoices,
+    adaptation: &AdaptationChoices,
+    controller: &mut ControllerSettings,
+) -> Result<(), ScenarioError> {
+    let layout = ParameterLayout::new(choices.parameterization, model.dof(), controller.viscous);
+    let empty = JointSection::default();
     for (j, joint) in model.joints().iter().enumerate() {
         let name = &joint.name;
         let section = raw.joints.get(name).unwrap_or(&empty);
         let key = |k: &str| format!("joints.{name}.{k}");
         let gains = &mut controller.gains[j];
-        if let Some(v) = section.lambda.or(lambda) {
+        if let Some(v) = section.lambda.or(choices.lambda) {
             gains.lambda = check.positive(&key("lambda"), v)?;
         }
         if let Some(v) = section.k_joint {
             gains.k_joint = check.non_negative(&key("k_joint"), v)?;
-        } else if let Some(v) = k_joint {
+        } else if let Some(v) = choices.k_joint {
             gains.k_joint = v;
         }
         if let Some(g) = &section.k_body {
             gains.k_body = check.gain6(&key("k_body"), g)?;
-        } else if let Some(k) = k_body {
+        } else if let Some(k) = choices.k_body {
             gains.k_body = k;
         }
         gains.rho_body = match section.rho_body {
             Some(v) => check.non_negative(&key("rho_body"), v)?,
-            None => rho_body.unwrap_or(0.0),
+            None => adaptation.rho_body.unwrap_or(0.0),
         };
         gains.rho_joint = match section.rho_joint {
             Some(v) => check.non_negative(&key("rho_joint"), v)?,
-            None => rho_joint.unwrap_or(0.0),
+            None => adaptation.rho_joint.unwrap_or(0.0),
         };
-        // A joint's own ρ replaces the rule's for its body's and its actuator's parameters.
         if let Some(rho) = controller.adaptation_gains.as_mut() {
             if section.rho_body.is_some() {
-                rho[j * p..(j + 1) * p].fill(gains.rho_body);
+                rho[layout.body(j)].fill(gains.rho_body);
             }
             if section.rho_joint.is_some() {
-                let at = n * p + j * columns;
-                rho[at..at + columns].fill(gains.rho_joint);
+                rho[layout.actuator(j)].fill(gains.rho_joint);
             }
         }
     }
-    let mut payloads = Vec::with_capacity(raw.loads.len());
-    for (i, load) in raw.loads.iter().enumerate() {
+    Ok(())
+}
+
+/// The `[[loads]]`: each on a link of `model`, with a positive mass, a finite centre and a time window
+/// that is not empty.
+fn check_loads(
+    check: &Checker<'_>,
+    loads: &[LoadSection],
+    model: &Model,
+) -> Result<Vec<vdc_dynamics::Payload>, ScenarioError> {
+    let mut payloads = Vec::with_capacity(loads.len());
+    for (i, load) in loads.iter().enumerate() {
         let key = |k: &str| format!("loads[{i}].{k}");
         if model.frame_index(&load.link).is_err() {
             return Err(check.error(
@@ -804,31 +1033,5 @@ fn build(raw: ScenarioFile, path: &Path, base: &Path) -> Result<Scenario, Scenar
             until,
         });
     }
-    let name = raw.name.unwrap_or_else(|| {
-        path.file_stem()
-            .map(|s| s.to_string_lossy().into_owned())
-            .unwrap_or_else(|| "scenario".to_string())
-    });
-    Ok(Scenario {
-        file: path.to_path_buf(),
-        name,
-        robot_file,
-        plant,
-        controller_gravity,
-        warnings,
-        controller,
-        trajectories,
-        initial_q,
-        initial_qd,
-        simulation: SimulationSettings {
-            duration,
-            control_rate,
-            plant_substeps,
-            certify: true,
-        },
-        rho_body_weights,
-        armature_floors,
-        gain_scale: derived.scale,
-        payloads,
-    })
+    Ok(payloads)
 }

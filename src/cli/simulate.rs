@@ -65,25 +65,7 @@ pub fn run(args: &SimulateArgs) -> Result<(), CliError> {
             scenario.file.display()
         );
     }
-    // Warn before a run that the sampled velocity loop cannot hold (see vdc_dynamics::gains).
-    let loop_check = vdc_dynamics::gains::check_velocity_loop(
-        &scenario.plant,
-        &scenario.controller,
-        &scenario.initial_q,
-    )?;
-    let loop_margin = loop_check.rate / scenario.simulation.control_rate;
-    if loop_margin > 1.0 {
-        eprintln!(
-            "warning: {}: the velocity feedback (k_body, k_joint) acts at {:.0} 1/s at the initial configuration, {loop_margin:.2} times the control rate (the sampled loop diverges above 2): {}",
-            scenario.file.display(),
-            loop_check.rate,
-            loop_check.advice(
-                &scenario.plant,
-                &scenario.controller,
-                scenario.simulation.control_rate
-            )
-        );
-    }
+    warn_about_velocity_loop(&scenario)?;
     let mut plant = Plant::new(
         scenario.plant.clone(),
         &scenario.initial_q,
@@ -110,48 +92,80 @@ pub fn run(args: &SimulateArgs) -> Result<(), CliError> {
         Err(e) => return Err(folder.fail(e)),
     };
     folder.commit()?;
+    print_outcome(args, &scenario, &model, &summary, &figures, wall_time).map_err(CliError::Write)
+}
+
+/// Warns before a run that the sampled velocity loop cannot hold (see `vdc_dynamics::gains`).
+fn warn_about_velocity_loop(scenario: &Scenario) -> Result<(), CliError> {
+    let loop_check = vdc_dynamics::gains::check_velocity_loop(
+        &scenario.plant,
+        &scenario.controller,
+        &scenario.initial_q,
+    )?;
+    let loop_margin = loop_check.rate / scenario.simulation.control_rate;
+    if loop_margin > 1.0 {
+        eprintln!(
+            "warning: {}: the velocity feedback (k_body, k_joint) acts at {:.0} 1/s at the initial configuration, {loop_margin:.2} times the control rate (the sampled loop diverges above 2): {}",
+            scenario.file.display(),
+            loop_check.rate,
+            loop_check.advice(
+                &scenario.plant,
+                &scenario.controller,
+                scenario.simulation.control_rate
+            )
+        );
+    }
+    Ok(())
+}
+
+/// The run's few lines on stdout: steps and wall time, the largest tracking error, the figures, and
+/// the stability verdict last (the one line a reader looks for). Written, not printed, so that a reader
+/// that stops early (`| head`) ends the output quietly.
+fn print_outcome(
+    args: &SimulateArgs,
+    scenario: &Scenario,
+    model: &vdc_graph::Model,
+    summary: &SimulationSummary,
+    figures: &[String],
+    wall_time: f64,
+) -> std::io::Result<()> {
+    let adaptive = scenario.controller.adaptive;
     let worst = summary
         .joints
         .iter()
         .zip(model.joints())
         .max_by(|a, b| a.0.max_abs_error_tail.total_cmp(&b.0.max_abs_error_tail));
-    // Written (not printed) so that a reader that stops early (`| head`) ends the output quietly.
     let stdout = std::io::stdout();
     let mut out = stdout.lock();
-    let mut report = || -> std::io::Result<()> {
+    writeln!(
+        out,
+        "{}: {} steps in {:.3} s wall ({}), outputs in {}",
+        scenario.name,
+        summary.steps,
+        wall_time,
+        if adaptive { "adaptive" } else { "non-adaptive" },
+        args.out.display()
+    )?;
+    if let Some((stats, joint)) = worst {
         writeln!(
             out,
-            "{}: {} steps in {:.3} s wall ({}), outputs in {}",
-            scenario.name,
-            summary.steps,
-            wall_time,
-            if adaptive { "adaptive" } else { "non-adaptive" },
-            args.out.display()
+            "largest tracking error over the second half: {:.3e} ({})",
+            stats.max_abs_error_tail, joint.name
         )?;
-        if let Some((stats, joint)) = worst {
-            writeln!(
-                out,
-                "largest tracking error over the second half: {:.3e} ({})",
-                stats.max_abs_error_tail, joint.name
-            )?;
-        }
-        if !figures.is_empty() {
-            writeln!(out, "figures: {}", figures.join(", "))?;
-        }
-        // The verdict last: the one line a reader looks for.
-        if let Some(s) = &summary.stability {
-            writeln!(
-                out,
-                "stability: nu {:.6} -> {:.6} J; {}",
-                s.nu_initial,
-                s.nu_final,
-                s.verdict()
-            )?;
-        }
-        out.flush()
-    };
-    report().map_err(CliError::Write)?;
-    Ok(())
+    }
+    if !figures.is_empty() {
+        writeln!(out, "figures: {}", figures.join(", "))?;
+    }
+    if let Some(s) = &summary.stability {
+        writeln!(
+            out,
+            "stability: nu {:.6} -> {:.6} J; {}",
+            s.nu_initial,
+            s.nu_final,
+            s.verdict()
+        )?;
+    }
+    out.flush()
 }
 
 /// Runs the closed loop, writing `trajectory.csv`, the figures and `summary.json` into `dir`; returns the

@@ -152,7 +152,9 @@ fn required_attributes(element: &str) -> &'static [&'static str] {
     }
 }
 
-/// Checks the XML and returns the text urdf-rs should read.
+/// Checks the XML and returns the text urdf-rs should read: well-formed, under `<robot>`, names without
+/// control characters, every link, joint and material complete, and without the empty `<texture>`
+/// elements urdf-rs cannot read.
 fn precheck(text: &str, source: &str) -> Result<String, GraphError> {
     let xml_error = |message: String| GraphError::Xml {
         file: source.to_string(),
@@ -175,128 +177,12 @@ fn precheck(text: &str, source: &str) -> Result<String, GraphError> {
             root.tag_name().name()
         )));
     }
-    // Names reach every message: one with a line break or another control character is refused here,
-    // so that no later error spans two lines.
-    for node in root.descendants().filter(|n| n.is_element()) {
-        for attribute in node.attributes() {
-            // As written in the file: the XML parser turns a line break in a value into a space, the
-            // URDF reader does not.
-            let value = text
-                .get(attribute.range_value())
-                .unwrap_or(attribute.value());
-            let attribute = attribute.name();
-            if matches!(attribute, "name" | "link")
-                && value.chars().any(|c| c.is_control() || c == '&')
-            {
-                return Err(xml_error(format!(
-                    "<{}> at line {}: attribute '{attribute}' = \"{}\" holds a control character (a line break, tab or other) or an entity, which a name may not",
-                    node.tag_name().name(),
-                    doc.text_pos_at(node.range().start).row,
-                    crate::error::printable(value, 80)
-                )));
-            }
-        }
-    }
+    check_names(&doc, text, source)?;
     let mut textures_to_drop = Vec::new();
     for top in root.children().filter(|n| n.is_element()) {
         let kind = top.tag_name().name();
-        if !matches!(kind, "link" | "joint" | "material") {
-            continue;
-        }
-        let owner = match top.attribute("name") {
-            Some(name) => format!("{kind} '{name}'"),
-            None if kind == "material" => "material".to_string(),
-            None => {
-                return Err(GraphError::MissingAttribute {
-                    file: source.to_string(),
-                    element: format!(
-                        "<{kind}> at line {}",
-                        doc.text_pos_at(top.range().start).row
-                    ),
-                    attribute: "name".to_string(),
-                });
-            }
-        };
-        if kind == "joint" {
-            for role in JOINT_LINKS {
-                let link = top
-                    .children()
-                    .find(|n| n.has_tag_name(role))
-                    .and_then(|n| n.attribute("link"));
-                if link.is_none() {
-                    return Err(GraphError::MissingAttribute {
-                        file: source.to_string(),
-                        element: format!("{owner} <{role}>"),
-                        attribute: "link".to_string(),
-                    });
-                }
-            }
-            let kind = top.attribute("type").unwrap_or("");
-            if !matches!(kind, "revolute" | "continuous" | "prismatic" | "fixed") {
-                return Err(GraphError::UnsupportedJoint {
-                    file: source.to_string(),
-                    joint: top.attribute("name").unwrap_or("?").to_string(),
-                    kind: kind.to_string(),
-                });
-            }
-        }
-        for node in top.descendants().filter(|n| n.is_element()) {
-            let name = node.tag_name().name();
-            if name == "texture" && node.attribute("filename").is_none_or(str::is_empty) {
-                textures_to_drop.push(node.range());
-                continue;
-            }
-            let missing = |attribute: &str| GraphError::MissingAttribute {
-                file: source.to_string(),
-                element: format!("{owner} {}", element_path(&node, &top)),
-                attribute: attribute.to_string(),
-            };
-            if let Some(attribute) = required_attributes(name)
-                .iter()
-                .find(|a| node.attribute(**a).is_none())
-            {
-                return Err(missing(attribute));
-            }
-            if name == "inertial" {
-                for child in ["mass", "inertia"] {
-                    if !node.children().any(|n| n.has_tag_name(child)) {
-                        return Err(GraphError::Xml {
-                            file: source.to_string(),
-                            message: format!(
-                                "{owner} {}: the required <{child}> element is missing",
-                                element_path(&node, &top)
-                            ),
-                        });
-                    }
-                }
-            }
-            for &(attribute, count) in numeric_attributes(name) {
-                let Some(value) = node.attribute(attribute) else {
-                    continue;
-                };
-                let ok = value
-                    .split_whitespace()
-                    .all(|tok| tok.parse::<f64>().is_ok_and(f64::is_finite));
-                if !ok || value.trim().is_empty() {
-                    return Err(GraphError::BadNumber {
-                        file: source.to_string(),
-                        element: format!("{owner} {}", element_path(&node, &top)),
-                        attribute: attribute.to_string(),
-                        value: crate::error::printable(value, 80),
-                    });
-                }
-                let found = value.split_whitespace().count();
-                if found != count {
-                    return Err(GraphError::WrongCount {
-                        file: source.to_string(),
-                        element: format!("{owner} {}", element_path(&node, &top)),
-                        attribute: attribute.to_string(),
-                        value: crate::error::printable(value, 80),
-                        expected: count,
-                        found,
-                    });
-                }
-            }
+        if matches!(kind, "link" | "joint" | "material") {
+            check_top_element(&doc, &top, source, &mut textures_to_drop)?;
         }
     }
     // Materials may also sit at the top level.
@@ -308,20 +194,180 @@ fn precheck(text: &str, source: &str) -> Result<String, GraphError> {
             textures_to_drop.push(range);
         }
     }
-    if textures_to_drop.is_empty() {
-        return Ok(text.to_string());
+    Ok(without_ranges(text, textures_to_drop))
+}
+
+/// Names reach every message: one with a line break or another control character is refused here,
+/// so that no later error spans two lines.
+fn check_names(doc: &roxmltree::Document<'_>, text: &str, source: &str) -> Result<(), GraphError> {
+    for node in doc.root_element().descendants().filter(|n| n.is_element()) {
+        for attribute in node.attributes() {
+            // As written in the file: the XML parser turns a line break in a value into a space, the
+            // URDF reader does not.
+            let value = text
+                .get(attribute.range_value())
+                .unwrap_or(attribute.value());
+            let attribute = attribute.name();
+            if matches!(attribute, "name" | "link")
+                && value.chars().any(|c| c.is_control() || c == '&')
+            {
+                return Err(GraphError::Xml {
+                    file: source.to_string(),
+                    message: format!(
+                        "<{}> at line {}: attribute '{attribute}' = \"{}\" holds a control character (a line break, tab or other) or an entity, which a name may not",
+                        node.tag_name().name(),
+                        doc.text_pos_at(node.range().start).row,
+                        crate::error::printable(value, 80)
+                    ),
+                });
+            }
+        }
     }
-    textures_to_drop.sort_by_key(|r| r.start);
+    Ok(())
+}
+
+/// One `<link>`, `<joint>` or `<material>`: named (a material may not be), a joint with both links and a
+/// supported type, and every element inside complete; its empty textures are added to `textures_to_drop`.
+fn check_top_element(
+    doc: &roxmltree::Document<'_>,
+    top: &roxmltree::Node<'_, '_>,
+    source: &str,
+    textures_to_drop: &mut Vec<std::ops::Range<usize>>,
+) -> Result<(), GraphError> {
+    let kind = top.tag_name().name();
+    let owner = match top.attribute("name") {
+        Some(name) => format!("{kind} '{name}'"),
+        None if kind == "material" => "material".to_string(),
+        None => {
+            return Err(GraphError::MissingAttribute {
+                file: source.to_string(),
+                element: format!(
+                    "<{kind}> at line {}",
+                    doc.text_pos_at(top.range().start).row
+                ),
+                attribute: "name".to_string(),
+            });
+        }
+    };
+    if kind == "joint" {
+        check_joint_element(top, &owner, source)?;
+    }
+    for node in top.descendants().filter(|n| n.is_element()) {
+        if node.has_tag_name("texture") && node.attribute("filename").is_none_or(str::is_empty) {
+            textures_to_drop.push(node.range());
+            continue;
+        }
+        check_element(&node, top, &owner, source)?;
+    }
+    Ok(())
+}
+
+/// A `<joint>` names its parent and child links and has a type this crate models.
+fn check_joint_element(
+    top: &roxmltree::Node<'_, '_>,
+    owner: &str,
+    source: &str,
+) -> Result<(), GraphError> {
+    for role in JOINT_LINKS {
+        let link = top
+            .children()
+            .find(|n| n.has_tag_name(role))
+            .and_then(|n| n.attribute("link"));
+        if link.is_none() {
+            return Err(GraphError::MissingAttribute {
+                file: source.to_string(),
+                element: format!("{owner} <{role}>"),
+                attribute: "link".to_string(),
+            });
+        }
+    }
+    let kind = top.attribute("type").unwrap_or("");
+    if !matches!(kind, "revolute" | "continuous" | "prismatic" | "fixed") {
+        return Err(GraphError::UnsupportedJoint {
+            file: source.to_string(),
+            joint: top.attribute("name").unwrap_or("?").to_string(),
+            kind: kind.to_string(),
+        });
+    }
+    Ok(())
+}
+
+/// One element inside `top`: its required attributes present, an `<inertial>` with `<mass>` and
+/// `<inertia>`, and every numeric attribute the right count of finite numbers.
+fn check_element(
+    node: &roxmltree::Node<'_, '_>,
+    top: &roxmltree::Node<'_, '_>,
+    owner: &str,
+    source: &str,
+) -> Result<(), GraphError> {
+    let name = node.tag_name().name();
+    let element = || format!("{owner} {}", element_path(node, top));
+    if let Some(attribute) = required_attributes(name)
+        .iter()
+        .find(|a| node.attribute(**a).is_none())
+    {
+        return Err(GraphError::MissingAttribute {
+            file: source.to_string(),
+            element: element(),
+            attribute: attribute.to_string(),
+        });
+    }
+    if name == "inertial" {
+        for child in ["mass", "inertia"] {
+            if !node.children().any(|n| n.has_tag_name(child)) {
+                return Err(GraphError::Xml {
+                    file: source.to_string(),
+                    message: format!("{}: the required <{child}> element is missing", element()),
+                });
+            }
+        }
+    }
+    for &(attribute, count) in numeric_attributes(name) {
+        let Some(value) = node.attribute(attribute) else {
+            continue;
+        };
+        let ok = value
+            .split_whitespace()
+            .all(|tok| tok.parse::<f64>().is_ok_and(f64::is_finite));
+        if !ok || value.trim().is_empty() {
+            return Err(GraphError::BadNumber {
+                file: source.to_string(),
+                element: element(),
+                attribute: attribute.to_string(),
+                value: crate::error::printable(value, 80),
+            });
+        }
+        let found = value.split_whitespace().count();
+        if found != count {
+            return Err(GraphError::WrongCount {
+                file: source.to_string(),
+                element: element(),
+                attribute: attribute.to_string(),
+                value: crate::error::printable(value, 80),
+                expected: count,
+                found,
+            });
+        }
+    }
+    Ok(())
+}
+
+/// `text` with the byte `ranges` (element spans, possibly nested) cut out.
+fn without_ranges(text: &str, mut ranges: Vec<std::ops::Range<usize>>) -> String {
+    if ranges.is_empty() {
+        return text.to_string();
+    }
+    ranges.sort_by_key(|r| r.start);
     let mut cleaned = String::with_capacity(text.len());
     let mut at = 0;
-    for range in textures_to_drop {
+    for range in ranges {
         if range.start >= at {
             cleaned.push_str(&text[at..range.start]);
             at = range.end;
         }
     }
     cleaned.push_str(&text[at..]);
-    Ok(cleaned)
+    cleaned
 }
 
 /// Refuses text whose elements nest deeper than [`MAX_NESTING`], before any XML parser (each of which
