@@ -27,23 +27,9 @@ pub enum CliError {
     /// The scenario file is unusable.
     #[error(transparent)]
     Scenario(Box<crate::scenario::ScenarioError>),
-    /// A figure could not be drawn or written.
+    /// A report (results folder, run files, figures) could not be written.
     #[error(transparent)]
-    Plot(Box<crate::report::plot::PlotError>),
-    /// A run's figures cannot be drawn: a group of joints has more joints than a figure has panels.
-    #[error(
-        "{figure}: the {joints} joints of '{group}' need {joints} panels, more than the {most} a figure holds; pass --no-plots (trajectory.csv and summary.json keep every joint)"
-    )]
-    FigureTooTall {
-        /// The figure, e.g. `tracking_arm.png`.
-        figure: String,
-        /// The arm or group of joints it draws.
-        group: String,
-        /// Its joints, one panel each.
-        joints: usize,
-        /// The most panels a figure holds.
-        most: usize,
-    },
+    Report(#[from] crate::report::ReportError),
     /// An output file or folder could not be written.
     #[error("{path}: cannot write: {source}")]
     Output {
@@ -51,16 +37,6 @@ pub enum CliError {
         path: String,
         /// What the operating system said.
         source: std::io::Error,
-    },
-    /// A run failed after it had written some output into its temporary folder.
-    #[error("{error} (the partial output is in {partial}; {target} is unchanged)")]
-    PartialRun {
-        /// Why the run failed.
-        error: Box<CliError>,
-        /// The temporary folder holding what the run wrote.
-        partial: String,
-        /// The results folder, left as it was.
-        target: String,
     },
     /// The output could not be written.
     #[error("cannot write the output: {0}")]
@@ -322,11 +298,5 @@ pub fn one_line(message: &str) -> String {
 impl From<crate::scenario::ScenarioError> for CliError {
     fn from(e: crate::scenario::ScenarioError) -> Self {
         CliError::Scenario(Box::new(e))
-    }
-}
-
-impl From<crate::report::plot::PlotError> for CliError {
-    fn from(e: crate::report::plot::PlotError) -> Self {
-        CliError::Plot(Box::new(e))
     }
 }

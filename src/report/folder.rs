@@ -13,7 +13,7 @@
 
 use std::path::{Path, PathBuf};
 
-use crate::error::CliError;
+use crate::report::ReportError;
 
 /// The file in a results folder that lists, one per line, the files the run wrote.
 pub const MARKER: &str = ".vdc-results";
@@ -25,21 +25,21 @@ pub struct ResultsFolder {
     staging: PathBuf,
 }
 
-fn output_error(path: &Path, source: std::io::Error) -> CliError {
-    CliError::Output {
+fn output_error(path: &Path, source: std::io::Error) -> ReportError {
+    ReportError::Output {
         path: path.display().to_string(),
         source,
     }
 }
 
-fn refused(path: &Path, message: String) -> CliError {
+fn refused(path: &Path, message: String) -> ReportError {
     output_error(path, std::io::Error::other(message))
 }
 
 impl ResultsFolder {
     /// Checks that `target` may be replaced (see the module documentation) and creates the temporary
     /// folder beside it.
-    pub fn prepare(target: &Path, force: bool) -> Result<ResultsFolder, CliError> {
+    pub fn prepare(target: &Path, force: bool) -> Result<ResultsFolder, ReportError> {
         let name = target
             .file_name()
             .filter(|n| !n.is_empty() && *n != "." && *n != "..")
@@ -92,7 +92,7 @@ impl ResultsFolder {
     }
 
     /// Records the files written and moves the folder into place, replacing an earlier one.
-    pub fn commit(self) -> Result<(), CliError> {
+    pub fn commit(self) -> Result<(), ReportError> {
         let mut names = Vec::new();
         for entry in std::fs::read_dir(&self.staging).map_err(|e| output_error(&self.staging, e))? {
             let entry = entry.map_err(|e| output_error(&self.staging, e))?;
@@ -128,24 +128,27 @@ impl ResultsFolder {
     }
 
     /// The error of a failed run, naming where its partial output is (or removing the temporary folder
-    /// when the run wrote nothing).
-    pub fn fail(self, error: CliError) -> CliError {
+    /// when the run wrote nothing). `E` is the caller's error type, which carries a [`ReportError`].
+    pub fn fail<E>(self, error: E) -> E
+    where
+        E: From<ReportError> + std::error::Error + Send + Sync + 'static,
+    {
         let empty = std::fs::read_dir(&self.staging).map_or(true, |mut d| d.next().is_none());
         if empty {
             let _ = std::fs::remove_dir(&self.staging);
             return error;
         }
-        CliError::PartialRun {
+        E::from(ReportError::PartialRun {
             error: Box::new(error),
             partial: self.staging.display().to_string(),
             target: self.target.display().to_string(),
-        }
+        })
     }
 }
 
 /// Refuses a `target` that this program did not write: a symbolic link, a file, or a folder holding
 /// anything its marker does not list.
-fn check_replaceable(target: &Path) -> Result<(), CliError> {
+fn check_replaceable(target: &Path) -> Result<(), ReportError> {
     let meta = match std::fs::symlink_metadata(target) {
         Ok(meta) => meta,
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(()),
@@ -194,6 +197,7 @@ fn remove_path(path: &Path) -> std::io::Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::error::CliError;
 
     struct Scratch(PathBuf);
 
@@ -213,7 +217,7 @@ mod tests {
         }
     }
 
-    fn run_writing(target: &Path, files: &[&str], force: bool) -> Result<(), CliError> {
+    fn run_writing(target: &Path, files: &[&str], force: bool) -> Result<(), ReportError> {
         let folder = ResultsFolder::prepare(target, force)?;
         for f in files {
             std::fs::write(folder.staging().join(f), f).unwrap();

@@ -1,6 +1,9 @@
 //! Reports of simulation runs: figures ([`plot`]), the files a run writes ([`run`]) and the folder it
-//! writes them into ([`folder`]).
+//! writes them into ([`folder`]), each failing with a [`ReportError`].
 
+mod error;
 pub mod folder;
 pub mod plot;
 pub mod run;
+
+pub use error::ReportError;

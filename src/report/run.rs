@@ -11,6 +11,7 @@ use vdc_dynamics::{SimulationSettings, SimulationSummary, StepRecord, VdcControl
 use vdc_graph::kinematics::{update_placements, update_world_poses};
 use vdc_graph::{Decomposition, JointKind, Model, Transform};
 
+use crate::report::ReportError;
 use crate::report::plot::{Chart, FigureOptions, Series, write_figure, write_figure_with};
 
 /// Most samples kept per series for the figures (the CSV keeps every control step).
@@ -197,10 +198,10 @@ fn joint_groups(model: &Model) -> Vec<JointGroup> {
 
 /// Checks, before a run, that every figure can be drawn: the tracking and error figures of a group have one
 /// panel per joint. An error names the figure and says how to run without figures.
-pub fn check_figures(model: &Model) -> Result<(), crate::error::CliError> {
+pub fn check_figures(model: &Model) -> Result<(), ReportError> {
     let most = crate::report::plot::most_panels(&FigureOptions::default());
     match joint_groups(model).iter().find(|g| g.joints.len() > most) {
-        Some(g) => Err(crate::error::CliError::FigureTooTall {
+        Some(g) => Err(ReportError::FigureTooTall {
             figure: format!("tracking_{}.png", g.label),
             group: g.label.clone(),
             joints: g.joints.len(),
@@ -213,14 +214,10 @@ pub fn check_figures(model: &Model) -> Result<(), crate::error::CliError> {
 impl RunRecorder {
     /// Creates `out_dir` and `trajectory.csv` with its header.
     /// Errors name the folder or the file.
-    pub fn new(
-        out_dir: &Path,
-        model: &Model,
-        periods: usize,
-    ) -> Result<RunRecorder, crate::error::CliError> {
+    pub fn new(out_dir: &Path, model: &Model, periods: usize) -> Result<RunRecorder, ReportError> {
         let failed = |path: &Path| {
             let path = path.display().to_string();
-            move |source| crate::error::CliError::Output { path, source }
+            move |source| ReportError::Output { path, source }
         };
         std::fs::create_dir_all(out_dir).map_err(failed(out_dir))?;
         let groups = joint_groups(model);
@@ -322,160 +319,182 @@ impl RunRecorder {
     }
 
     /// Flushes the CSV and draws every figure; returns the figure stems written.
-    pub fn finish(
-        &mut self,
-        controller: &VdcController,
-    ) -> Result<Vec<String>, crate::error::CliError> {
-        self.csv
-            .finish()
-            .map_err(|source| crate::error::CliError::Output {
-                path: self.out_dir.join("trajectory.csv").display().to_string(),
-                source,
-            })?;
+    pub fn finish(&mut self, controller: &VdcController) -> Result<Vec<String>, ReportError> {
+        self.csv.finish().map_err(|source| ReportError::Output {
+            path: self.out_dir.join("trajectory.csv").display().to_string(),
+            source,
+        })?;
         let mut stems = Vec::new();
-        let nominal = controller.nominal_parameters();
-        let layout = controller.layout();
-        let mut arm = 0;
         for g in &self.groups {
-            let (pos, _, _) = units(self.model.joints()[g.joints[0]].kind);
-            let names: Vec<&str> = g
-                .joints
-                .iter()
-                .map(|&j| self.model.joints()[j].name.as_str())
-                .collect();
-            let errors: Vec<Vec<f64>> = g
-                .joints
-                .iter()
-                .map(|&j| {
-                    self.q_desired[j]
-                        .iter()
-                        .zip(&self.q[j])
-                        .map(|(d, a)| d - a)
-                        .collect()
-                })
-                .collect();
-            let titles: Vec<String> = names
-                .iter()
-                .map(|n| format!("{n}: desired and actual"))
-                .collect();
-            let y_label = format!("q [{pos}]");
-            let tracking: Vec<Chart> = g
-                .joints
-                .iter()
-                .enumerate()
-                .map(|(k, &j)| {
-                    Chart::new(
-                        &titles[k],
-                        "t [s]",
-                        &y_label,
-                        vec![
-                            Series::dashed("desired q_d", &self.time, &self.q_desired[j]),
-                            Series::solid("actual q", &self.time, &self.q[j]),
-                        ],
-                    )
-                })
-                .collect();
-            let stem = format!("tracking_{}", g.label);
-            write_figure(&self.out_dir, &stem, &tracking)?;
-            stems.push(stem);
-            let error_titles: Vec<String> = names
-                .iter()
-                .map(|n| format!("{n}: tracking error q_d - q"))
-                .collect();
-            let error_label = format!("error [{pos}]");
-            let error_charts: Vec<Chart> = (0..g.joints.len())
-                .map(|k| {
-                    Chart::new(
-                        &error_titles[k],
-                        "t [s]",
-                        &error_label,
-                        vec![Series::solid(names[k], &self.time, &errors[k])],
-                    )
-                })
-                .collect();
-            let stem = format!("errors_{}", g.label);
-            write_figure(&self.out_dir, &stem, &error_charts)?;
-            stems.push(stem);
-
-            // Parameter estimates: body masses, rotor inertias, Coulomb levels, with the true values dashed.
-            let flat = |values: f64| vec![values; self.time.len()];
-            let truths: Vec<[Vec<f64>; 3]> = g
-                .joints
-                .iter()
-                .map(|&j| {
-                    [layout.mass(j), layout.rotor_inertia(j), layout.coulomb(j)]
-                        .map(|i| flat(nominal[i]))
-                })
-                .collect();
-            let labels: Vec<[String; 2]> = names
-                .iter()
-                .map(|n| [format!("{n} estimate"), format!("{n} true")])
-                .collect();
-            let mut panels = Vec::new();
-            for (which, title, unit) in [
-                (0, "mass of the body each joint drives", "m [kg]"),
-                (1, "rotor inertia", "I_m [kg·m²]"),
-                (2, "Coulomb friction", "k_c [N·m]"),
-            ] {
-                let mut series = Vec::new();
-                for (k, &j) in g.joints.iter().enumerate() {
-                    let estimate = match which {
-                        0 => &self.mass_estimates[j],
-                        1 => &self.rotor_estimates[j],
-                        _ => &self.coulomb_estimates[j],
-                    };
-                    series.push(Series::solid(&labels[k][0], &self.time, estimate));
-                    series.push(Series::dashed(&labels[k][1], &self.time, &truths[k][which]));
-                }
-                panels.push(Chart::new(title, "t [s]", unit, series));
-            }
-            let stem = format!("parameters_{}", g.label);
-            write_figure(&self.out_dir, &stem, &panels)?;
-            stems.push(stem);
-            if g.tip.is_some() {
-                arm += 1;
-            }
+            stems.push(self.tracking_figure(g)?);
+            stems.push(self.error_figure(g)?);
+            stems.push(self.parameter_figure(g, controller)?);
         }
-        if arm > 0 {
-            let labels: Vec<[String; 2]> = self
-                .groups
-                .iter()
-                .filter(|g| g.tip.is_some())
-                .map(|g| {
-                    [
-                        format!("{} desired", g.label),
-                        format!("{} actual", g.label),
-                    ]
-                })
-                .collect();
-            let mut series = Vec::new();
-            for (k, label) in labels.iter().enumerate() {
-                series.push(Series::dashed(
-                    &label[0],
-                    &self.tip_desired[k][0],
-                    &self.tip_desired[k][1],
-                ));
-                series.push(Series::solid(
-                    &label[1],
-                    &self.tip_actual[k][0],
-                    &self.tip_actual[k][1],
-                ));
-            }
-            let chart = Chart::new(
-                "end-effector paths in the base x-y plane",
-                "x [m]",
-                "y [m]",
-                series,
-            )
-            .with_equal_aspect();
-            let square = FigureOptions {
-                width: 900,
-                panel_height: 760,
-            };
-            write_figure_with(&self.out_dir, "end_effector_paths", &[chart], &square)?;
-            stems.push("end_effector_paths".to_string());
+        if self.groups.iter().any(|g| g.tip.is_some()) {
+            stems.push(self.path_figure()?);
         }
         Ok(stems)
+    }
+
+    /// The names of a group's joints and the unit of their positions.
+    fn names_and_unit(&self, g: &JointGroup) -> (Vec<&str>, &'static str) {
+        let (pos, _, _) = units(self.model.joints()[g.joints[0]].kind);
+        let names = g
+            .joints
+            .iter()
+            .map(|&j| self.model.joints()[j].name.as_str())
+            .collect();
+        (names, pos)
+    }
+
+    /// `tracking_<group>`: per joint, desired `q_d` dashed and actual `q`.
+    fn tracking_figure(&self, g: &JointGroup) -> Result<String, ReportError> {
+        let (names, pos) = self.names_and_unit(g);
+        let titles: Vec<String> = names
+            .iter()
+            .map(|n| format!("{n}: desired and actual"))
+            .collect();
+        let y_label = format!("q [{pos}]");
+        let charts: Vec<Chart> = g
+            .joints
+            .iter()
+            .zip(&titles)
+            .map(|(&j, title)| {
+                Chart::new(
+                    title,
+                    "t [s]",
+                    &y_label,
+                    vec![
+                        Series::dashed("desired q_d", &self.time, &self.q_desired[j]),
+                        Series::solid("actual q", &self.time, &self.q[j]),
+                    ],
+                )
+            })
+            .collect();
+        let stem = format!("tracking_{}", g.label);
+        write_figure(&self.out_dir, &stem, &charts)?;
+        Ok(stem)
+    }
+
+    /// `errors_<group>`: per joint, the tracking error `q_d - q`.
+    fn error_figure(&self, g: &JointGroup) -> Result<String, ReportError> {
+        let (names, pos) = self.names_and_unit(g);
+        let errors: Vec<Vec<f64>> = g
+            .joints
+            .iter()
+            .map(|&j| {
+                self.q_desired[j]
+                    .iter()
+                    .zip(&self.q[j])
+                    .map(|(d, a)| d - a)
+                    .collect()
+            })
+            .collect();
+        let titles: Vec<String> = names
+            .iter()
+            .map(|n| format!("{n}: tracking error q_d - q"))
+            .collect();
+        let y_label = format!("error [{pos}]");
+        let charts: Vec<Chart> = (0..g.joints.len())
+            .map(|k| {
+                Chart::new(
+                    &titles[k],
+                    "t [s]",
+                    &y_label,
+                    vec![Series::solid(names[k], &self.time, &errors[k])],
+                )
+            })
+            .collect();
+        let stem = format!("errors_{}", g.label);
+        write_figure(&self.out_dir, &stem, &charts)?;
+        Ok(stem)
+    }
+
+    /// `parameters_<group>`: body masses, rotor inertias and Coulomb levels, estimate solid and the
+    /// controller model's nominal value dashed.
+    fn parameter_figure(
+        &self,
+        g: &JointGroup,
+        controller: &VdcController,
+    ) -> Result<String, ReportError> {
+        let (names, _) = self.names_and_unit(g);
+        let nominal = controller.nominal_parameters();
+        let layout = controller.layout();
+        let flat = |value: f64| vec![value; self.time.len()];
+        let truths: Vec<[Vec<f64>; 3]> = g
+            .joints
+            .iter()
+            .map(|&j| {
+                [layout.mass(j), layout.rotor_inertia(j), layout.coulomb(j)]
+                    .map(|i| flat(nominal[i]))
+            })
+            .collect();
+        let labels: Vec<[String; 2]> = names
+            .iter()
+            .map(|n| [format!("{n} estimate"), format!("{n} true")])
+            .collect();
+        let mut panels = Vec::new();
+        for (which, title, unit) in [
+            (0, "mass of the body each joint drives", "m [kg]"),
+            (1, "rotor inertia", "I_m [kg·m²]"),
+            (2, "Coulomb friction", "k_c [N·m]"),
+        ] {
+            let mut series = Vec::new();
+            for (k, &j) in g.joints.iter().enumerate() {
+                let estimate = match which {
+                    0 => &self.mass_estimates[j],
+                    1 => &self.rotor_estimates[j],
+                    _ => &self.coulomb_estimates[j],
+                };
+                series.push(Series::solid(&labels[k][0], &self.time, estimate));
+                series.push(Series::dashed(&labels[k][1], &self.time, &truths[k][which]));
+            }
+            panels.push(Chart::new(title, "t [s]", unit, series));
+        }
+        let stem = format!("parameters_{}", g.label);
+        write_figure(&self.out_dir, &stem, &panels)?;
+        Ok(stem)
+    }
+
+    /// `end_effector_paths`: every arm's tip in the base x-y plane, desired dashed and actual, to scale.
+    fn path_figure(&self) -> Result<String, ReportError> {
+        let labels: Vec<[String; 2]> = self
+            .groups
+            .iter()
+            .filter(|g| g.tip.is_some())
+            .map(|g| {
+                [
+                    format!("{} desired", g.label),
+                    format!("{} actual", g.label),
+                ]
+            })
+            .collect();
+        let mut series = Vec::new();
+        for (k, label) in labels.iter().enumerate() {
+            series.push(Series::dashed(
+                &label[0],
+                &self.tip_desired[k][0],
+                &self.tip_desired[k][1],
+            ));
+            series.push(Series::solid(
+                &label[1],
+                &self.tip_actual[k][0],
+                &self.tip_actual[k][1],
+            ));
+        }
+        let chart = Chart::new(
+            "end-effector paths in the base x-y plane",
+            "x [m]",
+            "y [m]",
+            series,
+        )
+        .with_equal_aspect();
+        let square = FigureOptions {
+            width: 900,
+            panel_height: 760,
+        };
+        write_figure_with(&self.out_dir, "end_effector_paths", &[chart], &square)?;
+        Ok("end_effector_paths".to_string())
     }
 }
 
