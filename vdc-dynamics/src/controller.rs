@@ -149,82 +149,11 @@ impl VdcController {
     ) -> Result<VdcController, DynamicsError> {
         let n = robot.dof();
         let nb = robot.model().bodies().len();
-        if settings.gains.len() != n {
-            return Err(DynamicsError::WrongLength {
-                what: "controller gains",
-                expected: n,
-                found: settings.gains.len(),
-            });
-        }
-        if trajectories.len() != n {
-            return Err(DynamicsError::WrongLength {
-                what: "trajectories",
-                expected: n,
-                found: trajectories.len(),
-            });
-        }
-        settings.bounds.validate()?;
-        for (gains, joint) in settings.gains.iter().zip(robot.model().joints()) {
-            let scalars = [gains.lambda, gains.k_joint, gains.rho_body, gains.rho_joint];
-            let ok = scalars
-                .iter()
-                .chain(&gains.k_body)
-                .all(|x| x.is_finite() && *x >= 0.0);
-            if !ok || gains.lambda <= 0.0 {
-                return Err(DynamicsError::InvalidParameter {
-                    what: format!("gains of joint '{}'", joint.name),
-                    message: format!(
-                        "{gains:?}: every gain must be finite and non-negative, and lambda positive"
-                    ),
-                });
-            }
-        }
-        if !(settings.coulomb_smoothing.is_finite() && settings.coulomb_smoothing >= 0.0) {
-            return Err(DynamicsError::InvalidParameter {
-                what: "coulomb_smoothing".to_string(),
-                message: "must be finite and non-negative".to_string(),
-            });
-        }
         let layout = ParameterLayout::new(settings.parameterization, n, settings.viscous);
-        let total = layout.len();
-        if let Some(rho) = &settings.adaptation_gains {
-            if rho.len() != total {
-                let (p, a) = (layout.per_body(), layout.per_joint());
-                return Err(DynamicsError::InvalidParameter {
-                    what: "adaptation_gains".to_string(),
-                    message: format!(
-                        "needs one gain per parameter ({total} for {n} joints with {p} body and {a} actuator parameters each), got {}",
-                        rho.len()
-                    ),
-                });
-            }
-            if let Some(bad) = rho.iter().find(|x| !(x.is_finite() && **x >= 0.0)) {
-                return Err(DynamicsError::InvalidParameter {
-                    what: "adaptation_gains".to_string(),
-                    message: format!("{bad} must be finite and non-negative"),
-                });
-            }
-        }
+        check_settings(&robot, &settings, &layout, trajectories.len())?;
         let nominal = layout.values(&robot);
-        let mut parameters = ProjectedEstimates::with_capacity(total);
-        for j in 0..n {
-            let gains = &settings.gains[j];
-            let body = layout.body(j);
-            let margins = parameter_margins(&nominal[body.clone()], &layout);
-            for (i, margin) in body.zip(margins) {
-                let (initial, lo, hi) = settings.bounds.apply(nominal[i], margin);
-                parameters.push(initial, lo, hi, rho_of(&settings, i, gains.rho_body));
-            }
-        }
-        for j in 0..n {
-            let rho = settings.gains[j].rho_joint;
-            for i in layout.actuator(j) {
-                let value = nominal[i];
-                // Actuator parameters are physically non-negative: never let the estimate go below 0.
-                let (initial, lo, hi) = settings.bounds.apply(value, 1e-3 * value.abs().max(1e-3));
-                parameters.push(initial, lo.max(0.0), hi, rho_of(&settings, i, rho));
-            }
-        }
+        let parameters = initial_estimates(&settings, &layout, &nominal);
+        let total = layout.len();
         let snapshot = ControlSnapshot {
             time: 0.0,
             desired: vec![DesiredState::default(); n],
@@ -544,6 +473,106 @@ impl BodyVisitor for RequiredForces<'_> {
         }
         self.forces_r[b] = force;
     }
+}
+
+/// Refuses settings the controller cannot run with: gains and a trajectory per joint, gains finite and
+/// non-negative with λ positive, valid bounds, a finite non-negative Coulomb smoothing, one adaptation
+/// gain per parameter.
+fn check_settings(
+    robot: &Robot,
+    settings: &ControllerSettings,
+    layout: &ParameterLayout,
+    trajectories: usize,
+) -> Result<(), DynamicsError> {
+    let n = robot.dof();
+    for (what, found) in [
+        ("controller gains", settings.gains.len()),
+        ("trajectories", trajectories),
+    ] {
+        if found != n {
+            return Err(DynamicsError::WrongLength {
+                what,
+                expected: n,
+                found,
+            });
+        }
+    }
+    settings.bounds.validate()?;
+    for (gains, joint) in settings.gains.iter().zip(robot.model().joints()) {
+        let scalars = [gains.lambda, gains.k_joint, gains.rho_body, gains.rho_joint];
+        let ok = scalars
+            .iter()
+            .chain(&gains.k_body)
+            .all(|x| x.is_finite() && *x >= 0.0);
+        if !ok || gains.lambda <= 0.0 {
+            return Err(DynamicsError::InvalidParameter {
+                what: format!("gains of joint '{}'", joint.name),
+                message: format!(
+                    "{gains:?}: every gain must be finite and non-negative, and lambda positive"
+                ),
+            });
+        }
+    }
+    if !(settings.coulomb_smoothing.is_finite() && settings.coulomb_smoothing >= 0.0) {
+        return Err(DynamicsError::InvalidParameter {
+            what: "coulomb_smoothing".to_string(),
+            message: "must be finite and non-negative".to_string(),
+        });
+    }
+    let Some(rho) = &settings.adaptation_gains else {
+        return Ok(());
+    };
+    let total = layout.len();
+    if rho.len() != total {
+        let (p, a) = (layout.per_body(), layout.per_joint());
+        return Err(DynamicsError::InvalidParameter {
+            what: "adaptation_gains".to_string(),
+            message: format!(
+                "needs one gain per parameter ({total} for {n} joints with {p} body and {a} actuator parameters each), got {}",
+                rho.len()
+            ),
+        });
+    }
+    if let Some(bad) = rho.iter().find(|x| !(x.is_finite() && **x >= 0.0)) {
+        return Err(DynamicsError::InvalidParameter {
+            what: "adaptation_gains".to_string(),
+            message: format!("{bad} must be finite and non-negative"),
+        });
+    }
+    Ok(())
+}
+
+/// The initial estimates, bounds and adaptation gains of every parameter from its `nominal` value:
+/// the bound rule about each value, with absolute margins for values near zero, and actuator
+/// parameters never below 0.
+fn initial_estimates(
+    settings: &ControllerSettings,
+    layout: &ParameterLayout,
+    nominal: &[f64],
+) -> ProjectedEstimates {
+    let mut parameters = ProjectedEstimates::with_capacity(layout.len());
+    for (j, gains) in settings.gains.iter().enumerate() {
+        let body = layout.body(j);
+        let margins = parameter_margins(&nominal[body.clone()], layout);
+        for (i, margin) in body.zip(margins) {
+            let (initial, lo, hi) = settings.bounds.apply(nominal[i], margin);
+            parameters.push(initial, lo, hi, rho_of(settings, i, gains.rho_body));
+        }
+    }
+    for (j, gains) in settings.gains.iter().enumerate() {
+        for i in layout.actuator(j) {
+            let value = nominal[i];
+            // Actuator parameters are physically non-negative: never let the estimate go below 0.
+            let (initial, lo, hi) = settings.bounds.apply(value, 1e-3 * value.abs().max(1e-3));
+            parameters.push(
+                initial,
+                lo.max(0.0),
+                hi,
+                rho_of(settings, i, gains.rho_joint),
+            );
+        }
+    }
+    parameters
 }
 
 /// The adaptation gain of parameter `index`: the per-parameter one when the settings have them, else the
