@@ -11,7 +11,7 @@ mod common;
 use std::hint::black_box;
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
-use vdc::cli::bench::{Operation, Workload};
+use vdc::bench::{Operation, Workload};
 use vdc::graph::Model;
 
 fn bench_models(c: &mut Criterion, group_name: &str, models: Vec<(String, Model)>) {

@@ -11,7 +11,7 @@ mod common;
 
 use std::path::PathBuf;
 
-use vdc::cli::bench::{Operation, Workload, measure};
+use vdc::bench::{Operation, Workload, measure};
 use vdc::report::plot::{Chart, FigureOptions, Series, write_figure_with};
 
 fn main() {

@@ -72,6 +72,7 @@
 //! paper's dual-arm experiment, a four-arm robot built in code, custom trajectories, and an unknown
 //! end-effector payload absorbed by the adaptation.
 
+pub mod bench;
 pub mod cli;
 pub mod error;
 pub mod report;

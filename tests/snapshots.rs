@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 
 use approx::assert_relative_eq;
 use nalgebra::Matrix3;
-use vdc::cli::inspect::{format_matrix, u_matrix_title};
+use vdc::graph::decomposition::format_matrix;
 use vdc::graph::spatial::planar_u;
 use vdc::graph::{Decomposition, Model};
 
@@ -54,7 +54,7 @@ fn u_matrix_report(model: &Model, q: &[f64]) -> String {
     let _ = writeln!(s, "configuration (rad): {}", config.join(", "));
     for nt in decomposition.u_matrices(model, q) {
         let u = nt.transform.u_matrix();
-        let _ = writeln!(s, "\n{}", u_matrix_title(&nt));
+        let _ = writeln!(s, "\n{}", nt.u_matrix_title());
         s.push_str("  6x6, rows and columns [v_x, v_y, v_z, ω_x, ω_y, ω_z] / [f; m]:\n");
         s.push_str(&format_matrix(&u, "    "));
         s.push_str("  planar 3x3, rows and columns [v_x, v_y, ω_z]:\n");

@@ -7,8 +7,7 @@ use std::io::Write as _;
 use std::path::PathBuf;
 
 use clap::{Args, ValueEnum};
-use nalgebra::{Dim, Matrix, RawStorage};
-use vdc_graph::decomposition::{NamedTransform, fmt_num};
+use vdc_graph::decomposition::{fmt_num, format_matrix};
 use vdc_graph::{Decomposition, Model};
 
 use crate::cli::{find_joint, load_model};
@@ -122,40 +121,8 @@ pub fn u_matrix_listing(model: &Model, decomposition: &Decomposition, q: &[f64])
         "U-matrices ({configuration}); ^A U_B maps a force [f; m] at B to A, its transpose a velocity [v; ω] at A to B:"
     );
     for nt in decomposition.u_matrices(model, q) {
-        let _ = writeln!(s, "  {}", u_matrix_title(&nt));
+        let _ = writeln!(s, "  {}", nt.u_matrix_title());
         s.push_str(&format_matrix(&nt.transform.u_matrix(), "    "));
-    }
-    s
-}
-
-/// `^{A}U_{B} (constant: one body)` or `... (across the joint)`.
-pub fn u_matrix_title(nt: &NamedTransform) -> String {
-    let kind = if nt.across_joint {
-        "across the joint, depends on q"
-    } else {
-        "constant, both frames on one body"
-    };
-    format!("^{{{}}}U_{{{}}} ({kind})", nt.from, nt.to)
-}
-
-/// A matrix as right-aligned columns of [`fmt_num`] numbers, one row per line, each line indented.
-pub fn format_matrix<R: Dim, C: Dim, S: RawStorage<f64, R, C>>(
-    m: &Matrix<f64, R, C, S>,
-    indent: &str,
-) -> String {
-    let cells: Vec<Vec<String>> = (0..m.nrows())
-        .map(|r| (0..m.ncols()).map(|c| fmt_num(m[(r, c)])).collect())
-        .collect();
-    let width = cells.iter().flatten().map(String::len).max().unwrap_or(1);
-    let mut s = String::new();
-    for row in cells {
-        s.push_str(indent);
-        s.push('[');
-        for (c, cell) in row.iter().enumerate() {
-            let sep = if c == 0 { "" } else { "  " };
-            let _ = write!(s, "{sep}{cell:>width$}");
-        }
-        s.push_str("]\n");
     }
     s
 }
