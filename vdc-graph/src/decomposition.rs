@@ -9,6 +9,7 @@
 
 use std::fmt::Write as _;
 
+use nalgebra::{Dim, Matrix, RawStorage};
 use petgraph::graph::{DiGraph, NodeIndex};
 use serde_json::{Value, json};
 
@@ -140,6 +141,19 @@ pub struct NamedTransform {
     pub transform: Transform,
 }
 
+impl NamedTransform {
+    /// The matrix's title in listings: `^{A}U_{B} (constant, both frames on one body)` or
+    /// `^{A}U_{B} (across the joint, depends on q)`.
+    pub fn u_matrix_title(&self) -> String {
+        let kind = if self.across_joint {
+            "across the joint, depends on q"
+        } else {
+            "constant, both frames on one body"
+        };
+        format!("^{{{}}}U_{{{}}} ({kind})", self.from, self.to)
+    }
+}
+
 /// The decomposition graph of a model, with its arms.
 ///
 /// ```
@@ -239,11 +253,6 @@ impl Decomposition {
             joint_nodes,
             arms,
         }
-    }
-
-    /// The graph itself (nodes: subsystems; edges: cuts, driving → driven).
-    pub fn graph(&self) -> &DiGraph<Subsystem, Cut> {
-        &self.graph
     }
 
     /// Graph node of each body, by body index.
@@ -557,6 +566,28 @@ pub fn fmt_num(x: f64) -> String {
     } else {
         s.to_string()
     }
+}
+
+/// A matrix as right-aligned columns of [`fmt_num`] numbers, one row per line, each line indented.
+pub fn format_matrix<R: Dim, C: Dim, S: RawStorage<f64, R, C>>(
+    m: &Matrix<f64, R, C, S>,
+    indent: &str,
+) -> String {
+    let cells: Vec<Vec<String>> = (0..m.nrows())
+        .map(|r| (0..m.ncols()).map(|c| fmt_num(m[(r, c)])).collect())
+        .collect();
+    let width = cells.iter().flatten().map(String::len).max().unwrap_or(1);
+    let mut s = String::new();
+    for row in cells {
+        s.push_str(indent);
+        s.push('[');
+        for (c, cell) in row.iter().enumerate() {
+            let sep = if c == 0 { "" } else { "  " };
+            let _ = write!(s, "{sep}{cell:>width$}");
+        }
+        s.push_str("]\n");
+    }
+    s
 }
 
 /// A maximal serial run of joints from `root_body` (the root or a branching body) to `tip_body` (a leaf or
