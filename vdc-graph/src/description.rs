@@ -199,109 +199,140 @@ impl RobotDescription {
             }
             validate_inertial(&file, link, &mut warnings)?;
         }
-        let mut joint_names: HashMap<String, usize> = HashMap::with_capacity(self.joints.len());
-        let mut names_in_order: Vec<String> = Vec::with_capacity(self.joints.len());
-        let mut parent_joint: Vec<Option<usize>> = vec![None; self.links.len()];
-        for (j, joint) in self.joints.iter_mut().enumerate() {
-            if joint_names.insert(joint.name.clone(), j).is_some() {
-                return Err(GraphError::DuplicateJoint {
-                    file,
-                    joint: joint.name.clone(),
-                });
-            }
-            names_in_order.push(joint.name.clone());
-            let find = |role: &'static str, link: &str| {
-                link_index
-                    .get(link)
-                    .copied()
-                    .ok_or_else(|| GraphError::MissingLink {
-                        file: file.clone(),
-                        joint: joint.name.clone(),
-                        role,
-                        link: link.to_string(),
-                    })
-            };
-            find("parent", &joint.parent)?;
-            let child = find("child", &joint.child)?;
-            if joint.parent == joint.child {
-                return Err(GraphError::SelfLoop {
-                    file,
-                    joint: joint.name.clone(),
-                    link: joint.child.clone(),
-                });
-            }
-            if let Some(first) = parent_joint[child] {
-                return Err(GraphError::MultipleParents {
-                    file,
-                    link: joint.child.clone(),
-                    first: names_in_order[first].clone(),
-                    second: joint.name.clone(),
-                });
-            }
-            parent_joint[child] = Some(j);
-            validate_joint(&file, joint)?;
-            if let Some(leader) = &joint.mimic {
-                warnings.push(Warning {
-                    file: file.clone(),
-                    element: format!("joint '{}'", joint.name),
-                    message: format!(
-                        "mimics '{leader}'; it is treated as an independent joint coordinate"
-                    ),
-                });
-            }
-        }
-        let roots: Vec<&str> = self
-            .links
-            .iter()
-            .zip(&parent_joint)
-            .filter(|(_, p)| p.is_none())
-            .map(|(l, _)| l.name.as_str())
-            .collect();
-        match roots.len() {
-            0 => {
-                return Err(GraphError::NoRoot {
-                    file,
-                    link: self.links[0].name.clone(),
-                });
-            }
-            1 => {}
-            count => {
-                let mut listed: Vec<&str> = roots.iter().take(5).copied().collect();
-                if count > 5 {
-                    listed.push("...");
-                }
-                return Err(GraphError::MultipleRoots {
-                    file,
-                    count,
-                    roots: listed.join(", "),
-                });
-            }
-        }
-        // With one root and one parent per link, a link the root cannot reach lies on a cycle.
-        let root = link_index[roots[0]];
-        let mut reached = vec![false; self.links.len()];
-        reached[root] = true;
-        let mut children: Vec<Vec<usize>> = vec![Vec::new(); self.links.len()];
-        for joint in &self.joints {
-            children[link_index[joint.parent.as_str()]].push(link_index[joint.child.as_str()]);
-        }
-        let mut stack = vec![root];
-        while let Some(l) = stack.pop() {
-            for &c in &children[l] {
-                if !reached[c] {
-                    reached[c] = true;
-                    stack.push(c);
-                }
-            }
-        }
-        if let Some(lost) = reached.iter().position(|r| !r) {
-            return Err(GraphError::Cycle {
+        let parent_joint = validate_joints(&file, &mut self.joints, &link_index, &mut warnings)?;
+        let root = single_root(&file, &self.links, &parent_joint)?;
+        check_reachable(&file, &self.links, &self.joints, &link_index, root)?;
+        Ok(warnings)
+    }
+}
+
+/// Every joint: a unique name, parent and child links that exist and differ, a child with no other
+/// parent, valid numbers; a mimic tag is a warning. Returns the joint driving each link (`None` for roots).
+fn validate_joints(
+    file: &str,
+    joints: &mut [JointDescription],
+    link_index: &HashMap<&str, usize>,
+    warnings: &mut Vec<Warning>,
+) -> Result<Vec<Option<usize>>, GraphError> {
+    let file = file.to_string();
+    let mut joint_names: HashMap<String, usize> = HashMap::with_capacity(joints.len());
+    let mut names_in_order: Vec<String> = Vec::with_capacity(joints.len());
+    let mut parent_joint: Vec<Option<usize>> = vec![None; link_index.len()];
+    for (j, joint) in joints.iter_mut().enumerate() {
+        if joint_names.insert(joint.name.clone(), j).is_some() {
+            return Err(GraphError::DuplicateJoint {
                 file,
-                link: self.links[lost].name.clone(),
-                root: self.links[root].name.clone(),
+                joint: joint.name.clone(),
             });
         }
-        Ok(warnings)
+        names_in_order.push(joint.name.clone());
+        let find = |role: &'static str, link: &str| {
+            link_index
+                .get(link)
+                .copied()
+                .ok_or_else(|| GraphError::MissingLink {
+                    file: file.clone(),
+                    joint: joint.name.clone(),
+                    role,
+                    link: link.to_string(),
+                })
+        };
+        find("parent", &joint.parent)?;
+        let child = find("child", &joint.child)?;
+        if joint.parent == joint.child {
+            return Err(GraphError::SelfLoop {
+                file,
+                joint: joint.name.clone(),
+                link: joint.child.clone(),
+            });
+        }
+        if let Some(first) = parent_joint[child] {
+            return Err(GraphError::MultipleParents {
+                file,
+                link: joint.child.clone(),
+                first: names_in_order[first].clone(),
+                second: joint.name.clone(),
+            });
+        }
+        parent_joint[child] = Some(j);
+        validate_joint(&file, joint)?;
+        if let Some(leader) = &joint.mimic {
+            warnings.push(Warning {
+                file: file.clone(),
+                element: format!("joint '{}'", joint.name),
+                message: format!(
+                    "mimics '{leader}'; it is treated as an independent joint coordinate"
+                ),
+            });
+        }
+    }
+    Ok(parent_joint)
+}
+
+/// The one link without a parent joint; none, or more than one (the first five listed), is an error.
+fn single_root(
+    file: &str,
+    links: &[LinkDescription],
+    parent_joint: &[Option<usize>],
+) -> Result<usize, GraphError> {
+    let roots: Vec<usize> = (0..links.len())
+        .filter(|&l| parent_joint[l].is_none())
+        .collect();
+    match roots.len() {
+        0 => Err(GraphError::NoRoot {
+            file: file.to_string(),
+            link: links[0].name.clone(),
+        }),
+        1 => Ok(roots[0]),
+        count => {
+            let mut listed: Vec<&str> = roots
+                .iter()
+                .take(5)
+                .map(|&l| links[l].name.as_str())
+                .collect();
+            if count > 5 {
+                listed.push("...");
+            }
+            Err(GraphError::MultipleRoots {
+                file: file.to_string(),
+                count,
+                roots: listed.join(", "),
+            })
+        }
+    }
+}
+
+/// With one root and one parent per link, a link the root cannot reach lies on a cycle: a depth-first
+/// walk from the root (iterative) names the first such link.
+fn check_reachable(
+    file: &str,
+    links: &[LinkDescription],
+    joints: &[JointDescription],
+    link_index: &HashMap<&str, usize>,
+    root: usize,
+) -> Result<(), GraphError> {
+    let mut reached = vec![false; links.len()];
+    reached[root] = true;
+    let mut children: Vec<Vec<usize>> = vec![Vec::new(); links.len()];
+    for joint in joints {
+        children[link_index[joint.parent.as_str()]].push(link_index[joint.child.as_str()]);
+    }
+    let mut stack = vec![root];
+    while let Some(l) = stack.pop() {
+        for &c in &children[l] {
+            if !reached[c] {
+                reached[c] = true;
+                stack.push(c);
+            }
+        }
+    }
+    match reached.iter().position(|r| !r) {
+        Some(lost) => Err(GraphError::Cycle {
+            file: file.to_string(),
+            link: links[lost].name.clone(),
+            root: links[root].name.clone(),
+        }),
+        None => Ok(()),
     }
 }
 
