@@ -996,6 +996,28 @@ mod tests {
         );
     }
 
+    /// Subsystems by name as the documentation gives them: bodies first, then joints.
+    #[test]
+    fn subsystems_are_named_bodies_first_then_joints() {
+        let robot = robot();
+        let trajectories: Vec<Box<dyn JointTrajectory>> = (0..robot.dof())
+            .map(|j| Box::new(Wave(j as f64)) as Box<dyn JointTrajectory>)
+            .collect();
+        let controller = VdcController::new(robot.clone(), settings(&robot), trajectories).unwrap();
+        let monitor = StabilityMonitor::new(&controller, &robot);
+        let model = robot.model();
+        let bodies = model.bodies().len() - 1;
+        for (b, body) in model.bodies().iter().skip(1).enumerate() {
+            assert_eq!(monitor.subsystem_name(b), format!("body {}", body.name));
+        }
+        for (j, joint) in model.joints().iter().enumerate() {
+            assert_eq!(
+                monitor.subsystem_name(bodies + j),
+                format!("joint {}", joint.name)
+            );
+        }
+    }
+
     #[test]
     fn assumptions_name_the_parameter_and_the_gain() {
         let robot = robot();
