@@ -2,10 +2,10 @@
 //! VDC passes, forward dynamics for the plant, the VDC controller with P-function adaptation, the closed-loop
 //! simulator, the virtual-power-flow stability certificate, and desired trajectories.
 //!
-//! Inverse dynamics ([`inverse_dynamics`], [`floating::floating_inverse_dynamics`]) and the controller's
+//! Inverse dynamics ([`inverse_dynamics()`], [`floating::floating_inverse_dynamics`]) and the controller's
 //! required motion and required force ([`VdcController::step`]) run the same two passes of `vdc_graph`,
 //! [`vdc_graph::kinematics::forward_pass`] and [`vdc_graph::propagation::back_propagate_forces`], each
-//! forming its own body forces between them; forward dynamics ([`forward_dynamics`],
+//! forming its own body forces between them; forward dynamics ([`forward_dynamics()`],
 //! [`floating::floating_forward_dynamics`]) is the articulated-body algorithm, one code path for a fixed
 //! and a floating root.
 

@@ -3,7 +3,7 @@
 //!
 //! All functions are loops over the model's depth-first order writing into caller-owned slices indexed by
 //! body, so they allocate nothing and work for any tree. They run on the model's
-//! [`CompiledJoint`](crate::joint::CompiledJoint)s, each loop body compiled once per joint class.
+//! [`CompiledJoint`]s, each loop body compiled once per joint class.
 //! [`forward_pass`] is the one velocity and acceleration recursion: inverse dynamics, the controller's
 //! required motion, the floating base and the analysis of the loop gains all run it.
 
