@@ -4,6 +4,8 @@
 //! Paths are resolved from the scenario file's folder. Unknown keys, unknown joint names, bad expressions
 //! and impossible values are errors that name the file and the key.
 
+mod base;
+
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
@@ -15,6 +17,8 @@ use vdc_dynamics::{
     SimulationSettings,
 };
 use vdc_graph::Model;
+
+pub use base::{BaseMode, BaseSettings};
 
 /// A scenario that cannot be used.
 #[derive(Debug, Error)]
@@ -153,6 +157,7 @@ struct ScenarioFile {
     joints: BTreeMap<String, JointSection>,
     #[serde(default)]
     loads: Vec<LoadSection>,
+    base: Option<base::BaseSection>,
 }
 
 /// A payload held between two times (`[[loads]]`).
@@ -202,6 +207,8 @@ pub struct Scenario {
     pub gain_scale: f64,
     /// Payloads the plant picks up and releases (`[[loads]]`); the controller is not told.
     pub payloads: Vec<vdc_dynamics::Payload>,
+    /// The root link: welded to the world or floating (`[base]`).
+    pub base: BaseSettings,
 }
 
 impl Scenario {
@@ -483,6 +490,7 @@ fn build(raw: ScenarioFile, path: &Path, base: &Path) -> Result<Scenario, Scenar
         &mut controller,
     )?;
     let payloads = check_loads(&check, &raw.loads, plant.model())?;
+    let base = base::build_base(raw.base.as_ref(), &check)?;
     let name = raw.name.unwrap_or_else(|| {
         path.file_stem()
             .map(|s| s.to_string_lossy().into_owned())
@@ -504,6 +512,7 @@ fn build(raw: ScenarioFile, path: &Path, base: &Path) -> Result<Scenario, Scenar
         armature_floors,
         gain_scale,
         payloads,
+        base,
     })
 }
 

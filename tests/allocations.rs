@@ -362,3 +362,36 @@ fn setting_up_a_run_asks_for_memory_in_proportion_to_the_robot() {
     eprintln!("set-up: {small} bytes for 500 links, {large} for 2 000 (ratio {ratio:.2})");
     assert!(ratio < 5.0, "ratio {ratio:.2}: {small} and {large} bytes");
 }
+
+#[test]
+fn a_floating_base_simulator_period_allocates_nothing() {
+    // The paper's robot as a space robot: floating-base plant, base measured by the controller, momentum
+    // and base statistics every period, certificate on.
+    let mut scenario = Scenario::load(&root().join("robots/dual_arm_3link/space.toml")).unwrap();
+    assert!(scenario.base.is_floating());
+    let mut controller = VdcController::new(
+        scenario.plant.clone(),
+        scenario.controller.clone(),
+        std::mem::take(&mut scenario.trajectories),
+    )
+    .unwrap();
+    let mut plant = Plant::new(
+        scenario.plant.clone(),
+        &scenario.initial_q,
+        &scenario.initial_qd,
+    )
+    .unwrap()
+    .with_floating_base(&scenario.base.initial)
+    .unwrap();
+    let mut simulator = Simulator::new(&mut plant, &mut controller, &scenario.simulation).unwrap();
+    let mut observer = |_: &vdc::dynamics::StepRecord<'_>| {};
+    for _ in 0..3 {
+        assert!(simulator.step_period(&mut observer).unwrap());
+    }
+    let count = allocations(|| {
+        for _ in 0..20 {
+            assert!(simulator.step_period(&mut observer).unwrap());
+        }
+    });
+    assert_eq!(count, 0, "a floating-base simulator period allocated");
+}

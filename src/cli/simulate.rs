@@ -77,6 +77,9 @@ pub fn run(args: &SimulateArgs) -> Result<(), CliError> {
     if !args.no_plots {
         check_figures(&model)?;
     }
+    if scenario.base.is_floating() {
+        plant = plant.with_floating_base(&scenario.base.initial)?;
+    }
     let folder = ResultsFolder::prepare(&args.out, args.force)?;
     let recorded = record_run(
         args,
@@ -156,6 +159,17 @@ fn print_outcome(
     if !figures.is_empty() {
         writeln!(out, "figures: {}", figures.join(", "))?;
     }
+    if let Some(base) = &summary.base {
+        writeln!(
+            out,
+            "base ({}): drifted up to {:.3e} m, turned up to {:.3e} rad; momentum relative drift {:.3e}",
+            scenario.base.mode.name(),
+            base.max_position_drift,
+            base.max_attitude_change,
+            base.relative_drift()
+        )?;
+    }
+    // The verdict last: the one line a reader looks for.
     if let Some(s) = &summary.stability {
         writeln!(
             out,
@@ -180,7 +194,7 @@ fn record_run(
     controller: &mut VdcController,
 ) -> Result<(SimulationSummary, Vec<String>, f64), CliError> {
     let periods = scenario.simulation.periods();
-    let mut recorder = RunRecorder::new(dir, model, periods)?;
+    let mut recorder = RunRecorder::with_base(dir, model, periods, scenario.base.is_floating())?;
     if args.no_plots {
         recorder = recorder.without_figures();
     }
@@ -226,7 +240,7 @@ fn record_run(
             source,
         })?;
     }
-    let doc = summary_json(
+    let mut doc = summary_json(
         model,
         &scenario.name,
         &scenario.simulation,
@@ -234,6 +248,9 @@ fn record_run(
         &summary,
         wall_time,
     );
+    if let Some(base) = &summary.base {
+        doc["base"] = crate::report::base::base_json(scenario.base.mode.name(), base);
+    }
     let summary_path = dir.join("summary.json");
     let text = serde_json::to_string_pretty(&doc).map_err(|e| CliError::Output {
         path: summary_path.display().to_string(),

@@ -2,6 +2,7 @@
 //! writes them into ([`folder`]), each failing with a [`ReportError`].
 
 mod error;
+pub mod base;
 pub mod folder;
 pub mod plot;
 pub mod run;

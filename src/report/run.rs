@@ -12,6 +12,7 @@ use vdc_graph::kinematics::{update_placements, update_world_poses};
 use vdc_graph::{Decomposition, JointKind, Model, Transform};
 
 use crate::report::ReportError;
+use crate::report::base::{self, BaseTrace};
 use crate::report::plot::{Chart, FigureOptions, Series, write_figure, write_figure_with};
 
 /// Most samples kept per series for the figures (the CSV keeps every control step).
@@ -152,6 +153,8 @@ pub struct RunRecorder {
     placements: Vec<Transform>,
     world: Vec<Transform>,
     desired_q: Vec<f64>,
+    /// `Some` for a floating base: its plot samples (its CSV columns follow the joints').
+    base: Option<BaseTrace>,
 }
 
 fn units(kind: JointKind) -> (&'static str, &'static str, &'static str) {
@@ -214,7 +217,22 @@ pub fn check_figures(model: &Model) -> Result<(), ReportError> {
 impl RunRecorder {
     /// Creates `out_dir` and `trajectory.csv` with its header.
     /// Errors name the folder or the file.
-    pub fn new(out_dir: &Path, model: &Model, periods: usize) -> Result<RunRecorder, ReportError> {
+    pub fn new(
+        out_dir: &Path,
+        model: &Model,
+        periods: usize,
+    ) -> Result<RunRecorder, ReportError> {
+        RunRecorder::with_base(out_dir, model, periods, false)
+    }
+
+    /// Like [`RunRecorder::new`]; with `floating_base` the CSV gains the base's position, quaternion and
+    /// twist ([`base::CSV_HEADER`]) and the figures its motion.
+    pub fn with_base(
+        out_dir: &Path,
+        model: &Model,
+        periods: usize,
+        floating_base: bool,
+    ) -> Result<RunRecorder, ReportError> {
         let failed = |path: &Path| {
             let path = path.display().to_string();
             move |source| ReportError::Output { path, source }
@@ -231,15 +249,19 @@ impl RunRecorder {
                 ",{n}.q [{pos}],{n}.q_d [{pos}],{n}.error [{pos}],{n}.qd [{vel}],{n}.tau [{eff}]"
             ));
         }
+        if floating_base {
+            header.push_str(base::CSV_HEADER);
+        }
         writeln!(csv, "{header}").map_err(failed(&csv_path))?;
         let n = model.dof();
+        let base_columns = if floating_base { base::CSV_COLUMNS } else { 0 };
         let arms = groups.iter().filter(|g| g.tip.is_some()).count();
         let nb = model.bodies().len();
         Ok(RunRecorder {
             out_dir: out_dir.to_path_buf(),
             model: model.clone(),
             groups,
-            csv: CsvWriter::start(csv, 1 + 5 * n),
+            csv: CsvWriter::start(csv, 1 + 5 * n + base_columns),
             stride: plot_stride(periods + 1, n, arms),
             figures: true,
             time: Vec::new(),
@@ -253,6 +275,7 @@ impl RunRecorder {
             placements: vec![Transform::identity(); nb],
             world: vec![Transform::identity(); nb],
             desired_q: vec![0.0; n],
+            base: floating_base.then(BaseTrace::default),
         })
     }
 
@@ -270,11 +293,17 @@ impl RunRecorder {
             let qd_des = r.desired[j].position;
             row.extend_from_slice(&[r.q[j], qd_des, qd_des - r.q[j], r.qd[j], r.tau[j]]);
         }
+        if let (Some(state), true) = (&r.base, self.base.is_some()) {
+            base::push_row(row, state);
+        }
         self.csv.end_row()?;
         if !self.figures || !r.step.is_multiple_of(self.stride) {
             return Ok(());
         }
         self.time.push(r.time);
+        if let (Some(trace), Some(state)) = (self.base.as_mut(), &r.base) {
+            trace.push(state);
+        }
         let controller: &VdcController = r.controller;
         let layout = controller.layout();
         let estimates = &controller.parameters().estimate;
@@ -332,6 +361,10 @@ impl RunRecorder {
         }
         if self.groups.iter().any(|g| g.tip.is_some()) {
             stems.push(self.path_figure()?);
+        }
+        if let Some(trace) = &self.base {
+            trace.write(&self.out_dir, &self.time)?;
+            stems.push("base_motion".to_string());
         }
         Ok(stems)
     }

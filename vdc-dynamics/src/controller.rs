@@ -136,6 +136,19 @@ pub struct VdcController {
     last_time: Option<f64>,
     known_loads: Vec<ExternalLoad>,
     known_wrenches: ExternalWrenches,
+    /// The measured motion of a floating base (`None`: welded to the world).
+    base_motion: Option<BaseMotion>,
+}
+
+/// What the controller measures of a floating base before a step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct BaseMotion {
+    /// `^{I}R_{B_0}`, for gravity in the base frame.
+    rotation: nalgebra::Matrix3<f64>,
+    /// `^{B_0}V`.
+    velocity: SpatialVector,
+    /// `d/dt ^{B_0}V`.
+    acceleration: SpatialVector,
 }
 
 impl VdcController {
@@ -180,7 +193,44 @@ impl VdcController {
             last_time: None,
             known_loads: Vec::new(),
             known_wrenches,
+            base_motion: None,
         })
+    }
+
+    /// Tells the controller, before [`VdcController::step`], the measured state of a free-floating base
+    /// (pose and `^{B_0}V`) and its acceleration `d/dt ^{B_0}V`. The base's required velocity is then its
+    /// measured velocity and the first bodies' `d/dt V_r` carries the measured acceleration (theory note
+    /// §7.1). The simulator passes the acceleration of the sampling instant under the torque still held
+    /// (an inertial measurement unit's reading before the new torque acts): the new torque's own effect on
+    /// the base arrives one period later, a disturbance of order `dt` in the first bodies' residuals.
+    pub fn set_base_motion(
+        &mut self,
+        base: &crate::floating::BaseState,
+        acceleration: &SpatialVector,
+    ) -> Result<(), DynamicsError> {
+        let finite = base.pose.is_finite()
+            && base
+                .velocity
+                .iter()
+                .chain(acceleration.iter())
+                .all(|x| x.is_finite());
+        if !finite {
+            return Err(DynamicsError::InvalidParameter {
+                what: "base motion".to_string(),
+                message: "the base pose, velocity and acceleration must be finite".to_string(),
+            });
+        }
+        self.base_motion = Some(BaseMotion {
+            rotation: base.pose.rotation,
+            velocity: base.velocity,
+            acceleration: *acceleration,
+        });
+        Ok(())
+    }
+
+    /// Back to a base welded to the world.
+    pub fn clear_base_motion(&mut self) {
+        self.base_motion = None;
     }
 
     /// The controller's robot model.
@@ -318,7 +368,11 @@ impl VdcController {
         // net force F*_r = Y θ̂ + K (V_r - V) - F_known with its adaptation signal s = Yᵀ (V_r - V).
         let layout = self.layout;
         let theta = &self.parameters.estimate;
-        let root = Root::fixed(spatial(&(-self.robot.gravity()), &Vector3::zeros()));
+        let (velocity, acceleration) = root_motion(&self.robot, &self.base_motion);
+        let root = Root {
+            velocity,
+            acceleration,
+        };
         let rates = JointRates {
             q,
             qd,
@@ -438,6 +492,22 @@ struct RequiredForces<'a> {
     signals: &'a mut [f64],
     known: Option<&'a [SpatialVector]>,
     forces_r: &'a mut [SpatialVector],
+}
+
+/// The root's `(V, d/dt V_r)` with gravity folded in (`[R^T(-g); 0]` added). A fixed base: `(0, [-g; 0])`.
+/// A free-floating base (theory note §7.1): its required velocity is its measured one, `^{B_0}V_r =
+/// ^{B_0}V`, so the root cut carries no virtual power, and `d/dt ^{B_0}V_r` is the measured acceleration.
+fn root_motion(robot: &Robot, base: &Option<BaseMotion>) -> (SpatialVector, SpatialVector) {
+    match base {
+        None => (
+            SpatialVector::zeros(),
+            spatial(&(-robot.gravity()), &Vector3::zeros()),
+        ),
+        Some(m) => {
+            let up = -(m.rotation.transpose() * robot.gravity());
+            (m.velocity, m.acceleration + spatial(&up, &Vector3::zeros()))
+        }
+    }
 }
 
 impl BodyVisitor for RequiredForces<'_> {

@@ -40,6 +40,8 @@
 //! # Ok::<(), vdc_dynamics::DynamicsError>(())
 //! ```
 
+mod floating_base;
+
 use std::sync::Arc;
 
 use vdc_graph::spatial::SpatialVector;
@@ -51,6 +53,8 @@ use crate::forward_dynamics::forward_dynamics_implicit;
 use crate::inverse_dynamics::{DynamicsWorkspace, friction_slope, inverse_dynamics};
 use crate::power::PlantTruth;
 use crate::robot::Robot;
+
+pub use floating_base::Momentum;
 
 /// A payload held between two times: a point mass at a link.
 #[derive(Debug, Clone, PartialEq)]
@@ -98,6 +102,8 @@ pub struct Plant {
     /// `h B q̈` per joint for the last [`Plant::cut_forces`]: what the implicit friction step adds to the
     /// friction law.
     implicit_friction: Vec<f64>,
+    /// `Some` once [`Plant::with_floating_base`] has freed the root link.
+    floating: Option<Box<floating_base::FloatingBase>>,
 }
 
 /// What acts on the plant besides the applied torque: external loads and a friction law of one's own.
@@ -217,6 +223,7 @@ impl Plant {
             phases: Vec::new(),
             phase: 0,
             payloads: Vec::new(),
+            floating: None,
             environment: Environment::new(&robot),
             robot,
         })
@@ -225,6 +232,9 @@ impl Plant {
     /// Adds a constant external load (a payload's weight, a contact force), applied from now on in every
     /// integration stage and in [`Plant::cut_forces`]. The controller is not told about it.
     pub fn add_load(&mut self, load: ExternalLoad) -> Result<(), DynamicsError> {
+        if self.floating.is_some() {
+            return Err(floating_base::unsupported_with_floating());
+        }
         load.check(self.robot.model())?;
         self.environment.loads.push(load);
         self.last.0 = false;
@@ -337,6 +347,10 @@ impl Plant {
     /// actuators' own Coulomb levels as the true parameters, so with a law of one's own it is indicative
     /// only.
     pub fn set_friction_model(&mut self, law: impl FrictionModel + 'static) {
+        if self.floating.is_some() {
+            // Not available with a floating base (see `with_floating_base`): the built-in law stays.
+            return;
+        }
         let mut frictionless = self.robot.clone();
         let without: Vec<Actuator> = self
             .robot
@@ -412,7 +426,11 @@ impl Plant {
             self.last.0 = false;
         }
         for _ in 0..substeps {
-            let step = self.rk4_step(tau, h);
+            let step = if self.floating.is_some() {
+                self.rk4_step_floating(tau, h)
+            } else {
+                self.rk4_step(tau, h)
+            };
             self.last.0 = false;
             if let Err(e) = step {
                 return Err(match e {
@@ -441,7 +459,7 @@ impl Plant {
                 cause: String::new(),
             });
         }
-        Ok(())
+        self.update_base_acceleration(tau)
     }
 
     fn rk4_step(&mut self, tau: &[f64], h: f64) -> Result<(), DynamicsError> {
@@ -485,6 +503,9 @@ impl Plant {
     /// step of the last [`Plant::advance`]).
     pub fn accelerations(&mut self, tau: &[f64], qdd: &mut [f64]) -> Result<(), DynamicsError> {
         self.last.0 = false;
+        if self.floating.is_some() {
+            return self.floating_accelerations(tau, qdd);
+        }
         self.environment.accelerations(
             &self.robot,
             &mut self.ws,
@@ -507,6 +528,9 @@ impl Plant {
     /// loads included), the body velocities, the external wrenches, and the true robot they belong to.
     /// Unmeasurable on hardware; the stability certificate uses them.
     pub fn cut_forces(&mut self, qdd: &[f64]) -> Result<PlantTruth<'_>, DynamicsError> {
+        if self.floating.is_some() {
+            return self.floating_cut_forces(qdd);
+        }
         let env = &mut self.environment;
         env.apply_loads(&self.robot, &mut self.ws, &self.q)?;
         inverse_dynamics(

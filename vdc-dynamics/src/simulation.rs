@@ -2,11 +2,16 @@
 //! over the control period (zero-order hold) while the plant integrates in RK4 substeps; tracking
 //! statistics and, optionally, the stability certificate are accumulated along the way.
 
+mod base;
+
+pub use base::BaseStatistics;
+
 use crate::controller::VdcController;
 use crate::error::DynamicsError;
 use crate::plant::Plant;
 use crate::power::{StabilityMonitor, StabilityReport};
 use crate::trajectory::DesiredState;
+use vdc_graph::spatial::SpatialVector;
 
 /// Timing of a closed-loop run.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -96,6 +101,8 @@ pub struct SimulationSummary {
     pub joints: Vec<JointStatistics>,
     /// The stability certificate, if requested.
     pub stability: Option<StabilityReport>,
+    /// The base's drift, turn and momentum, for a floating base.
+    pub base: Option<BaseStatistics>,
 }
 
 /// One control step as the observer sees it.
@@ -117,6 +124,8 @@ pub struct StepRecord<'a> {
     pub controller: &'a VdcController,
     /// `ν_total` at this step, when certifying.
     pub nu_total: Option<f64>,
+    /// The floating base's measured pose and velocity (`None` for a fixed base).
+    pub base: Option<crate::floating::BaseState>,
 }
 
 /// A closed-loop run advanced one control period at a time: the same loop as [`simulate`], for callers
@@ -167,7 +176,19 @@ pub struct Simulator<'a> {
     stats: Vec<JointStatistics>,
     squared: Vec<f64>,
     monitor: Option<StabilityMonitor>,
+    base: Option<BaseStatistics>,
+    /// The filtered base acceleration the controller is given.
+    base_acceleration: SpatialVector,
 }
+
+/// Weight `α` of each new reading in the base acceleration the controller is given,
+/// `â_k = â_{k-1} + α (a_k - â_{k-1})`. The reading `a_k` (an IMU's, at the sampling instant under the
+/// torque still held) depends on the torque computed from `â_{k-1}`: the controller's feedforward of the
+/// base's acceleration reacts on the base with a gain `L` of the arms' inertia over the base's (about 10
+/// about the paper's base z axis). Unfiltered (`α = 1`), the error grows by `-L` every period and the run
+/// diverges within ten periods; filtered, it shrinks by `1 - α (1 + L)` every period, so any
+/// `L < 2/α - 1 = 39` is stable and `â` settles on the self-consistent acceleration within a few periods.
+pub const BASE_ACCELERATION_FILTER: f64 = 0.05;
 
 impl<'a> Simulator<'a> {
     /// Prepares a run from the plant's current state; checks the settings and that the controller and
@@ -189,7 +210,13 @@ impl<'a> Simulator<'a> {
         let monitor = settings
             .certify
             .then(|| StabilityMonitor::new(controller, plant.robot()));
+        let base = match (plant.base(), plant.momentum()) {
+            (Some(state), Some(momentum)) => Some(BaseStatistics::start(&state, &momentum)),
+            _ => None,
+        };
         Ok(Simulator {
+            base,
+            base_acceleration: SpatialVector::zeros(),
             plant,
             controller,
             settings: *settings,
@@ -244,6 +271,18 @@ impl<'a> Simulator<'a> {
         self.q.copy_from_slice(self.plant.q());
         self.qd.copy_from_slice(self.plant.qd());
         self.held.copy_from_slice(&self.tau);
+        // A floating base is measured like the joints: pose, velocity and acceleration (see
+        // `BASE_ACCELERATION_FILTER` for how the acceleration reading is filtered, and why).
+        let base = self.plant.base();
+        if let Some(state) = &base {
+            let reading = self.plant.base_acceleration();
+            self.base_acceleration += BASE_ACCELERATION_FILTER * (reading - self.base_acceleration);
+            self.controller
+                .set_base_motion(state, &self.base_acceleration)?;
+            if let (Some(stats), Some(momentum)) = (self.base.as_mut(), self.plant.momentum()) {
+                stats.observe(state, &momentum);
+            }
+        }
         self.controller.step(t, &self.q, &self.qd, &mut self.tau)?;
         let nu_total = match self.monitor.as_mut() {
             Some(monitor) => {
@@ -280,6 +319,7 @@ impl<'a> Simulator<'a> {
             tau: &self.tau,
             controller: self.controller,
             nu_total,
+            base,
         });
         if step < self.periods
             && let Err(e) = self
@@ -338,6 +378,7 @@ impl<'a> Simulator<'a> {
             steps: self.step,
             joints,
             stability: self.monitor.map(|m| m.report()),
+            base: self.base,
         }
     }
 }

@@ -1,0 +1,77 @@
+//! What a run with a floating base reports of the base: how far it drifted and turned, and how well the
+//! integration kept the momentum that the physics conserves (zero gravity, no base wrench).
+
+use nalgebra::Vector3;
+
+use crate::floating::BaseState;
+use crate::plant::Momentum;
+
+/// The base's statistics over a run with a floating base.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct BaseStatistics {
+    /// Pose and velocity at the first control step.
+    pub initial: BaseState,
+    /// Pose and velocity at the last control step.
+    pub last: BaseState,
+    /// Largest distance of the base origin from its initial position, m.
+    pub max_position_drift: f64,
+    /// Largest rotation angle of the base from its initial attitude, rad.
+    pub max_attitude_change: f64,
+    /// The momentum at the first control step.
+    pub initial_momentum: Momentum,
+    /// Largest `|P(t) - P(0)|` of the total linear momentum (world frame), kg·m/s.
+    pub linear_drift: f64,
+    /// Largest `|L(t) - L(0)|` of the angular momentum about the system's mass centre, kg·m²/s.
+    pub angular_drift: f64,
+    /// Largest `Σ_b |P_b|` over the run: the scale of the linear momentum.
+    pub linear_scale: f64,
+    /// Largest `Σ_b |L_b|` (about the system's mass centre) over the run.
+    pub angular_scale: f64,
+}
+
+impl BaseStatistics {
+    /// The statistics of a run that starts at `base` with `momentum`.
+    pub fn start(base: &BaseState, momentum: &Momentum) -> BaseStatistics {
+        BaseStatistics {
+            initial: *base,
+            last: *base,
+            initial_momentum: *momentum,
+            linear_scale: momentum.linear_scale,
+            angular_scale: momentum.angular_scale,
+            ..BaseStatistics::default()
+        }
+    }
+
+    /// Takes in one control step.
+    pub fn observe(&mut self, base: &BaseState, momentum: &Momentum) {
+        self.last = *base;
+        let shift = base.pose.translation - self.initial.pose.translation;
+        self.max_position_drift = self.max_position_drift.max(shift.norm());
+        // The angle θ of R0ᵀ R from cos θ = (tr − 1)/2 and sin θ = |vee(R − Rᵀ)|/2 (atan2 keeps small
+        // angles accurate where acos would not).
+        let r = self.initial.pose.rotation.transpose() * base.pose.rotation;
+        let sine = 0.5
+            * Vector3::new(
+                r[(2, 1)] - r[(1, 2)],
+                r[(0, 2)] - r[(2, 0)],
+                r[(1, 0)] - r[(0, 1)],
+            )
+            .norm();
+        let angle = sine.atan2(0.5 * (r.trace() - 1.0));
+        self.max_attitude_change = self.max_attitude_change.max(angle);
+        let linear: Vector3<f64> = momentum.linear - self.initial_momentum.linear;
+        let angular: Vector3<f64> = momentum.angular - self.initial_momentum.angular;
+        self.linear_drift = self.linear_drift.max(linear.norm());
+        self.angular_drift = self.angular_drift.max(angular.norm());
+        self.linear_scale = self.linear_scale.max(momentum.linear_scale);
+        self.angular_scale = self.angular_scale.max(momentum.angular_scale);
+    }
+
+    /// The larger of `linear_drift / linear_scale` and `angular_drift / angular_scale` (a ratio with a zero
+    /// scale counts as 0: nothing moved).
+    pub fn relative_drift(&self) -> f64 {
+        let ratio = |drift: f64, scale: f64| if scale > 0.0 { drift / scale } else { 0.0 };
+        ratio(self.linear_drift, self.linear_scale)
+            .max(ratio(self.angular_drift, self.angular_scale))
+    }
+}
