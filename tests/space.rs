@@ -58,7 +58,7 @@ fn the_space_robot_tracks_while_its_base_floats_and_momentum_is_kept() {
     assert!(turned > 1e-2, "the base turned by only {turned:.3e} rad");
     assert!(number(&base["max_position_drift_m"]) > 1e-3);
     // Zero gravity, no base wrench: the physics conserves both momenta; the number measures RK4.
-    // Measured: 9.3e-15 over the 20 s (tail error 4.5e-4 rad, the base turning by 1.05 rad).
+    // Measured: 1.1e-14 over the 20 s (tail error 4.5e-4 rad, the base turning by 1.05 rad).
     let drift = number(&base["momentum"]["relative_drift"]);
     assert!(drift <= 1e-8, "momentum relative drift {drift:.3e}");
     // The base's state is in the CSV and its motion is drawn.
