@@ -353,6 +353,8 @@ impl Plant {
             forces: base.ws.forces(),
             velocities: base.ws.velocities(),
             external: &[],
+            // The floating plant integrates its friction explicitly: nothing beyond the law.
+            implicit_friction: &[],
         })
     }
 }
