@@ -217,11 +217,7 @@ pub fn check_figures(model: &Model) -> Result<(), ReportError> {
 impl RunRecorder {
     /// Creates `out_dir` and `trajectory.csv` with its header.
     /// Errors name the folder or the file.
-    pub fn new(
-        out_dir: &Path,
-        model: &Model,
-        periods: usize,
-    ) -> Result<RunRecorder, ReportError> {
+    pub fn new(out_dir: &Path, model: &Model, periods: usize) -> Result<RunRecorder, ReportError> {
         RunRecorder::with_base(out_dir, model, periods, false)
     }
 
