@@ -471,6 +471,10 @@ fn build(raw: ScenarioFile, path: &Path, base: &Path) -> Result<Scenario, Scenar
     let (plant, armature_floors) =
         build_plant(&check, model, gravity, joints.actuators, &joints.q0)?;
 
+    let motion = DesiredMotion {
+        trajectories: &joints.trajectories,
+        duration: simulation.duration,
+    };
     let (mut controller, gain_scale) = controller_settings(
         &check,
         &raw,
@@ -479,6 +483,7 @@ fn build(raw: ScenarioFile, path: &Path, base: &Path) -> Result<Scenario, Scenar
         &joints.q0,
         &choices,
         &adaptation,
+        &motion,
     )?;
     controller.coulomb_smoothing = coulomb_smoothing;
     apply_joint_gains(
@@ -532,9 +537,34 @@ fn check_gravities(
     Ok((gravity, controller_gravity))
 }
 
+/// The run's desired joint trajectories and its length: what sizes the adaptation's regressors.
+struct DesiredMotion<'a> {
+    trajectories: &'a [Box<dyn JointTrajectory>],
+    duration: f64,
+}
+
+/// Desired states sampled to size the regressors ([`vdc_dynamics::gains::motion_accelerations`]): 257
+/// instants over the run resolve a sine of period `duration / 32` to within 2 % of its peak.
+const MOTION_SAMPLES: usize = 257;
+
+impl DesiredMotion<'_> {
+    /// Every body's largest regressor acceleration along the desired motion (m/s²).
+    fn accelerations(&self, plant: &Robot) -> Vec<f64> {
+        let step = self.duration / (MOTION_SAMPLES - 1) as f64;
+        vdc_dynamics::gains::motion_accelerations(plant, MOTION_SAMPLES, |k, q, qd, qdd| {
+            let t = k as f64 * step;
+            for (j, trajectory) in self.trajectories.iter().enumerate() {
+                let state = trajectory.evaluate(t);
+                (q[j], qd[j], qdd[j]) = (state.position, state.velocity, state.acceleration);
+            }
+        })
+    }
+}
+
 /// The controller's settings from the gain rule on `plant` at `q0`, with the rule's scale: its
 /// parameterization, adaptation and bounds, and the scale-free adaptation gains unless the scenario
-/// gives uniform ones.
+/// gives uniform ones, each body's regressor sized by gravity and by the desired `motion`.
+#[allow(clippy::too_many_arguments)]
 fn controller_settings(
     check: &Checker<'_>,
     raw: &ScenarioFile,
@@ -543,6 +573,7 @@ fn controller_settings(
     q0: &[f64],
     choices: &GainChoices,
     adaptation: &AdaptationChoices,
+    motion: &DesiredMotion<'_>,
 ) -> Result<(ControllerSettings, f64), ScenarioError> {
     let derived = vdc_dynamics::gains::derive_gains(plant, q0, control_rate, &choices.rule)
         .map_err(|e| check.error("controller", e.to_string()))?;
@@ -559,13 +590,18 @@ fn controller_settings(
     };
     let uniform = adaptation.rho_body.is_some() || adaptation.rho_joint.is_some();
     controller.adaptation_gains = (!uniform).then(|| {
-        vdc_dynamics::gains::adaptation_gains(
+        let rule = vdc_dynamics::gains::AdaptationRule {
+            lambda: choices.rule.lambda.min(control_rate / 50.0),
+            bandwidth: choices.rule.adaptation_bandwidth,
+            parameterization: choices.parameterization,
+            viscous: controller.viscous,
+        };
+        let accelerations = motion.accelerations(plant);
+        vdc_dynamics::gains::adaptation_gains_for_motion(
             plant,
             &derived.effective_inertias,
-            choices.rule.lambda.min(control_rate / 50.0),
-            choices.rule.adaptation_bandwidth,
-            choices.parameterization,
-            controller.viscous,
+            &rule,
+            Some(&accelerations),
         )
     });
     Ok((controller, derived.scale))

@@ -24,7 +24,10 @@
 //!   linearised error dynamics `M ë + K ė + ρ Y Yᵀ e = 0`, i.e. `ρ_γ = β² M / |Y_γ|²` with the
 //!   regressor's size taken from gravity (`a_g = max(|g|, 1 m/s²)`) and the body's radius of gyration
 //!   `L = sqrt(tr I_O / 2m)`: `ρ = β² m / a_g²` for the mass, `β² m L² / a_g²` for the first moments,
-//!   `β² m L⁴ / a_g²` for the second moments. A joint's rotor inertia, Coulomb and viscous parameters get
+//!   `β² m L⁴ / a_g²` for the second moments. When the desired motion is known (a scenario), each body's
+//!   regressor is sized by the larger of `a_g` and its largest acceleration along that motion
+//!   ([`motion_accelerations`], [`adaptation_gains_for_motion`]): a body whirled far faster than gravity
+//!   accelerates it would otherwise adapt beyond the sampled loop's limit. A joint's rotor inertia, Coulomb and viscous parameters get
 //!   `ρ₀ / (λ v)²`, `ρ₀` and `ρ₀ / v²` (regressor sizes `λ v`, 1 and `v` for a 0.1 rad error,
 //!   `v = 0.1 rad · λ`) with `ρ₀ = β² D_j + β (b_j + k_c,j / v)`: a joint whose friction dominates its
 //!   inertia (1 N·m on a 30 g finger) is damped by it, and its estimates must move in proportion to that
@@ -301,7 +304,8 @@ pub fn derive_gains(
 
 /// The scale-free adaptation gains (module documentation), one per controller parameter in the order of
 /// [`crate::VdcController::parameters`]: the body parameters of every body, then the actuator
-/// parameters (`I_m`, `k_c` (, `b`)) of every joint.
+/// parameters (`I_m`, `k_c` (, `b`)) of every joint. The regressor's size is gravity's alone; see
+/// [`adaptation_gains_for_motion`] for the desired motion's accelerations.
 pub fn adaptation_gains(
     robot: &Robot,
     effective_inertias: &[f64],
@@ -310,29 +314,61 @@ pub fn adaptation_gains(
     parameterization: Parameterization,
     viscous: bool,
 ) -> Vec<f64> {
-    let beta2 = bandwidth * bandwidth;
+    let rule = AdaptationRule {
+        lambda,
+        bandwidth,
+        parameterization,
+        viscous,
+    };
+    adaptation_gains_for_motion(robot, effective_inertias, &rule, None)
+}
+
+/// The choices of the adaptation rule that are not the robot's: λ, β and the parameter layout.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AdaptationRule {
+    /// λ (1/s) of the required joint rate: sets the joint regressor's size for a 0.1 rad error.
+    pub lambda: f64,
+    /// Adaptation bandwidth β (1/s).
+    pub bandwidth: f64,
+    /// The body parameters adapted.
+    pub parameterization: Parameterization,
+    /// Whether a viscous coefficient is adapted per joint.
+    pub viscous: bool,
+}
+
+/// [`adaptation_gains`] with each body's regressor sized by the larger of gravity and
+/// `motion_accelerations[b]` (m/s², by body index, as [`motion_accelerations`] gives for the desired
+/// motion): `ρ = β² m / a_b²` and so on. A body the trajectory whirls at 1000 m/s² (the far links of a
+/// kilometre-long chain turned at its root) has a regressor a thousand times gravity's, and with
+/// gravity's ρ its estimate would converge at β·1000/s — beyond any sampled loop's limit.
+pub fn adaptation_gains_for_motion(
+    robot: &Robot,
+    effective_inertias: &[f64],
+    rule: &AdaptationRule,
+    motion_accelerations: Option<&[f64]>,
+) -> Vec<f64> {
+    let beta2 = rule.bandwidth * rule.bandwidth;
     let a_g = robot.gravity().norm().max(1.0);
-    let layout = ParameterLayout::new(parameterization, robot.dof(), viscous);
+    let layout = ParameterLayout::new(rule.parameterization, robot.dof(), rule.viscous);
     let mut rho = vec![0.0; layout.len()];
     for (j, inertia) in robot.inertias().iter().skip(1).enumerate() {
-        let m = inertia.mass.max(0.0);
-        let l2 = if m > 0.0 {
-            (inertia.inertia_origin.trace() / (2.0 * m)).max(0.0)
-        } else {
-            0.0
-        };
-        let mass = beta2 * m / (a_g * a_g);
+        let a = motion_accelerations
+            .and_then(|sizes| sizes.get(j + 1))
+            .map_or(a_g, |&a| if a > a_g { a } else { a_g });
+        let mass = beta2 * inertia.mass.max(0.0) / (a * a);
+        let l2 = radius_of_gyration(inertia).powi(2);
         rho[layout.mass(j)] = mass;
         rho[layout.first_moment(j)].fill(mass * l2);
         rho[layout.inertia(j)].fill(mass * l2 * l2);
     }
     // The joint regressor's sizes for tracking errors of 0.1 rad: rate v = 0.1 rad · λ, acceleration λ v.
+    let lambda = rule.lambda;
     let v = 0.1 * lambda;
     for (j, (d, actuator)) in effective_inertias.iter().zip(robot.actuators()).enumerate() {
         // Friction damps the joint's error like a gain does: the slow root of
         // D s² + c s + ρ Y² = 0 is ρ Y² / c when c = b + k_c / v dominates, so ρ grows by β c.
         let damping = actuator.viscous + actuator.coulomb / v;
-        let base = beta2 * d.max(0.0) + bandwidth * damping;
+        let base = beta2 * d.max(0.0) + rule.bandwidth * damping;
         rho[layout.rotor_inertia(j)] = base / (lambda * v * lambda * v);
         rho[layout.coulomb(j)] = base;
         if let Some(i) = layout.viscous(j) {
@@ -340,6 +376,78 @@ pub fn adaptation_gains(
         }
     }
     rho
+}
+
+/// `L = sqrt(tr I_O / 2m)`, the body's radius of gyration about its frame origin (0 without mass).
+fn radius_of_gyration(inertia: &RigidBodyInertia) -> f64 {
+    let m = inertia.mass;
+    if m > 0.0 {
+        (inertia.inertia_origin.trace() / (2.0 * m)).max(0.0).sqrt()
+    } else {
+        0.0
+    }
+}
+
+/// The size of every body's regressor along a desired motion, as an acceleration (m/s², by body index,
+/// the root's 0): the largest over `samples` states of `|v̇ + ω × v|` (its frame origin's acceleration),
+/// `L |ω̇|` and `L |ω|²` (`L` its radius of gyration), gravity left out. `desired(k, q, qd, qdd)` writes
+/// the `k`-th state (`k < samples`). One forward pass per sample: linear in the robot and the samples.
+pub fn motion_accelerations(
+    robot: &Robot,
+    samples: usize,
+    mut desired: impl FnMut(usize, &mut [f64], &mut [f64], &mut [f64]),
+) -> Vec<f64> {
+    let model = robot.model();
+    let nb = model.bodies().len();
+    let n = robot.dof();
+    let (mut q, mut qd, mut qdd) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    let mut placements = vec![Transform::identity(); nb];
+    let mut velocities = vec![SpatialVector::zeros(); nb];
+    let mut accelerations = vec![SpatialVector::zeros(); nb];
+    let mut sizes = MotionSizes {
+        radii: robot.inertias().iter().map(radius_of_gyration).collect(),
+        largest: vec![0.0; nb],
+    };
+    let root = Root::fixed(SpatialVector::zeros());
+    for k in 0..samples {
+        desired(k, &mut q, &mut qd, &mut qdd);
+        let rates = JointRates {
+            q: &q,
+            qd: &qd,
+            qd_r: &qd,
+            qdd_r: &qdd,
+        };
+        let mut motion = BodyMotion {
+            placements: &mut placements,
+            velocities_r: &mut velocities,
+            accelerations_r: &mut accelerations,
+            velocities: None,
+        };
+        forward_pass(model, &root, rates, &mut motion, &mut sizes);
+    }
+    sizes.largest
+}
+
+/// Records each body's largest regressor acceleration (see [`motion_accelerations`]).
+struct MotionSizes {
+    radii: Vec<f64>,
+    largest: Vec<f64>,
+}
+
+impl BodyVisitor for MotionSizes {
+    fn visit(&mut self, b: usize, v: &SpatialVector, _: &SpatialVector, a: &SpatialVector) {
+        let (lin, ang) = (v.fixed_rows::<3>(0), v.fixed_rows::<3>(3));
+        let origin = a.fixed_rows::<3>(0) + ang.cross(&lin);
+        let l = self.radii[b];
+        let size = origin
+            .norm()
+            .max(l * a.fixed_rows::<3>(3).norm())
+            .max(l * ang.norm_squared());
+        // A non-finite desired state says nothing about the size: it is checked where the run starts.
+        if size.is_finite() && size > self.largest[b] {
+            self.largest[b] = size;
+        }
+    }
 }
 
 impl ControllerSettings {
@@ -873,5 +981,95 @@ mod tests {
             );
             assert!(derived.settings.gains[0].lambda <= rate / 50.0);
         }
+    }
+
+    /// Two links turning about z, the second's frame `r` out along x: with joint 1 at rate ω and
+    /// acceleration α and joint 2 still, the second frame's origin accelerates by `r sqrt(α² + ω⁴)`
+    /// (tangential and centripetal), the first's not at all; each body turns at ω, α, giving `L α`,
+    /// `L ω²`. Of two sampled states the larger sizes are kept, and they set ρ in place of gravity.
+    #[test]
+    fn regressors_are_sized_by_the_desired_motion() {
+        let r = 3.0;
+        let model = RobotBuilder::new("whirl")
+            .link("base")
+            .body(
+                "near",
+                Inertial::solid_box(2.0, [0.1, 0.0, 0.0], [0.2, 0.05, 0.05]),
+            )
+            .body(
+                "far",
+                Inertial::solid_box(1.0, [0.1, 0.0, 0.0], [0.2, 0.05, 0.05]),
+            )
+            .revolute("j1", "base", "near", JointSpec::new())
+            .revolute("j2", "near", "far", JointSpec::new().xyz([r, 0.0, 0.0]))
+            .build()
+            .unwrap();
+        let robot = Robot::new(model).with_gravity([0.0; 3]).unwrap();
+        let states = [(2.0, 5.0), (4.0, 1.0)]; // (ω, α)
+        let sizes = motion_accelerations(&robot, 2, |k, q, qd, qdd| {
+            q.fill(0.0);
+            qd.copy_from_slice(&[states[k].0, 0.0]);
+            qdd.copy_from_slice(&[states[k].1, 0.0]);
+        });
+        let radius = |b: usize| radius_of_gyration(&robot.inertias()[b]);
+        let expected_far = states
+            .iter()
+            .map(|&(w, a): &(f64, f64)| {
+                (r * (a * a + w.powi(4)).sqrt())
+                    .max(radius(2) * a)
+                    .max(radius(2) * w * w)
+            })
+            .fold(0.0, f64::max);
+        let expected_near = states
+            .iter()
+            .map(|&(w, a): &(f64, f64)| (radius(1) * a).max(radius(1) * w * w))
+            .fold(0.0, f64::max);
+        assert_eq!(sizes.len(), 3);
+        assert_eq!(sizes[0], 0.0);
+        assert!(
+            (sizes[1] - expected_near).abs() < 1e-12 * expected_near,
+            "{sizes:?}"
+        );
+        assert!(
+            (sizes[2] - expected_far).abs() < 1e-12 * expected_far,
+            "{sizes:?}"
+        );
+        // r ω² = 48 m/s² at the second state: far beyond gravity's floor of 1 m/s².
+        assert!(sizes[2] > 48.0);
+
+        let rule = AdaptationRule {
+            lambda: 10.0,
+            bandwidth: 60.0,
+            parameterization: Parameterization::Zhu13,
+            viscous: false,
+        };
+        let inertias = [1.0, 1.0];
+        let still = adaptation_gains_for_motion(&robot, &inertias, &rule, None);
+        let whirled = adaptation_gains_for_motion(&robot, &inertias, &rule, Some(&sizes));
+        let layout = ParameterLayout::new(Parameterization::Zhu13, 2, false);
+        for (b, size) in [(0, sizes[1]), (1, sizes[2])] {
+            let ratio = whirled[layout.mass(b)] / still[layout.mass(b)];
+            let expected = 1.0 / size.max(1.0).powi(2);
+            assert!(
+                (ratio - expected).abs() < 1e-12 * expected,
+                "body {b}: {ratio}"
+            );
+        }
+        // The joints' ρ does not depend on the bodies' motion.
+        assert_eq!(
+            whirled[layout.rotor_inertia(0)],
+            still[layout.rotor_inertia(0)]
+        );
+        assert_eq!(
+            still,
+            adaptation_gains(
+                &robot,
+                &inertias,
+                10.0,
+                60.0,
+                Parameterization::Zhu13,
+                false
+            )
+        );
     }
 }
