@@ -10,8 +10,8 @@ use vdc_graph::propagation::backward_pass;
 use vdc_graph::spatial::{SpatialVector, Transform, spatial};
 
 use crate::actuator::Actuator;
+use crate::articulated_inertia::ArticulatedInertia;
 use crate::error::DynamicsError;
-use crate::forward_dynamics::ArticulatedInertia;
 use crate::rigid_body::RigidBodyInertia;
 use crate::robot::Robot;
 

@@ -11,6 +11,7 @@
 
 pub mod actuator;
 pub mod adaptation;
+mod articulated_inertia;
 pub mod controller;
 pub mod error;
 pub mod external;
