@@ -2,46 +2,12 @@
 //! oracle through the command line, `vdc inspect --format json` shows the paper robot's arms and
 //! U-matrices, and a 20 000-link chain loads and runs without overflowing the stack.
 
-use std::io::Write;
+mod common;
+
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
 
+use common::{root, vdc, vdc_ok};
 use serde_json::{Map, Value, json};
-
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
-
-/// Runs `vdc` with `args`, feeding `stdin`; panics unless it succeeds.
-fn vdc_ok(args: &[&str], stdin: &str) -> String {
-    let out = vdc(args, stdin);
-    assert_eq!(
-        out.status.code(),
-        Some(0),
-        "vdc {args:?}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8(out.stdout).expect("UTF-8 output")
-}
-
-fn vdc(args: &[&str], stdin: &str) -> Output {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_vdc"))
-        .args(args)
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("the vdc binary runs");
-    let mut input = child.stdin.take().expect("stdin is piped");
-    // Write from a thread: a large input and a large output must not wait on each other.
-    let text = stdin.to_string();
-    let writer = std::thread::spawn(move || {
-        let _ = input.write_all(text.as_bytes());
-    });
-    let out = child.wait_with_output().expect("vdc finishes");
-    writer.join().unwrap();
-    out
-}
 
 fn read_reference(name: &str) -> Value {
     let path = root().join("tests/data/reference").join(name);

@@ -2,10 +2,11 @@
 //! reference file (free-flyer root, `base` = `floating`) to |error| ≤ 1e-9 · (1 + |value|), the base
 //! wrench and acceleration included, and one clear error line for each bad `"base"` object.
 
-use std::io::Write;
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
+mod common;
 
+use std::path::{Path, PathBuf};
+
+use common::vdc;
 use serde_json::{Value, json};
 
 const TOLERANCE: f64 = 1e-9;
@@ -13,24 +14,6 @@ const ROOT: &str = "root_joint";
 
 fn reference_dir() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/reference")
-}
-
-fn vdc(args: &[&str], stdin: &str) -> Output {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_vdc"))
-        .args(args)
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("the vdc binary runs");
-    let mut input = child.stdin.take().expect("stdin is piped");
-    let text = stdin.to_string();
-    let writer = std::thread::spawn(move || {
-        let _ = input.write_all(text.as_bytes());
-    });
-    let out = child.wait_with_output().expect("vdc finishes");
-    writer.join().unwrap();
-    out
 }
 
 fn vdc_lines(args: &[&str], stdin: &str) -> Vec<Value> {

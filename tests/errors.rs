@@ -2,9 +2,11 @@
 //! the command line. Each must end with exit status 2 and exactly one line on stderr that names the file
 //! and the element (or the option, input line and joint) at fault — never a panic.
 
-use std::io::Write;
+mod common;
+
+use common::vdc;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
+use std::process::Output;
 
 fn bad_dir() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/urdf/bad")
@@ -12,22 +14,6 @@ fn bad_dir() -> PathBuf {
 
 fn dual_arm() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("robots/dual_arm_3link/robot.urdf")
-}
-
-/// Runs `vdc` with `args`, feeding `stdin`.
-fn vdc(args: &[&str], stdin: &str) -> Output {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_vdc"))
-        .args(args)
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("the vdc binary runs");
-    let mut input = child.stdin.take().expect("stdin is piped");
-    // A command that fails before reading closes its input: ignore the broken pipe.
-    let _ = input.write_all(stdin.as_bytes());
-    drop(input);
-    child.wait_with_output().expect("vdc finishes")
 }
 
 fn stderr_of(out: &Output) -> String {

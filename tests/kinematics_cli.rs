@@ -4,45 +4,13 @@
 //! `--frames` selects links, and every bad input or option is one line on stderr, naming it, with exit
 //! status 2.
 
-use std::io::Write;
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
+mod common;
 
+use std::path::Path;
+use std::process::Output;
+
+use common::{root, vdc, vdc_ok};
 use serde_json::{Map, Value};
-
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
-
-fn vdc(args: &[&str], stdin: &str) -> Output {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_vdc"))
-        .args(args)
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("the vdc binary runs");
-    let mut input = child.stdin.take().expect("stdin is piped");
-    let text = stdin.to_string();
-    // Write from a thread: a large input and a large output must not wait on each other.
-    let writer = std::thread::spawn(move || {
-        let _ = input.write_all(text.as_bytes());
-    });
-    let out = child.wait_with_output().expect("vdc finishes");
-    writer.join().unwrap();
-    out
-}
-
-fn vdc_ok(args: &[&str], stdin: &str) -> String {
-    let out = vdc(args, stdin);
-    assert_eq!(
-        out.status.code(),
-        Some(0),
-        "vdc {args:?}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8(out.stdout).expect("UTF-8 output")
-}
 
 fn reference(name: &str) -> Value {
     let text = std::fs::read_to_string(root().join("tests/data/reference").join(name)).unwrap();
