@@ -11,7 +11,10 @@ use std::path::Path;
 
 use nalgebra::Vector3;
 
-use crate::description::{Inertial, JointDynamics, JointKind, JointLimits, RobotDescription};
+use crate::description::{
+    Inertial, JointDescription, JointDynamics, JointKind, JointLimits, LinkDescription,
+    RobotDescription,
+};
 use crate::error::{GraphError, Warning};
 use crate::joint::CompiledJoint;
 use crate::spatial::Transform;
@@ -244,123 +247,227 @@ fn compile(description: RobotDescription, warnings: Vec<Warning>) -> Result<Mode
         links,
         joints,
     } = description;
-    let link_index: HashMap<&str, usize> = links
-        .iter()
-        .enumerate()
-        .map(|(i, l)| (l.name.as_str(), i))
-        .collect();
-    // Child joints per link, in description order; validation guarantees one parent per link.
-    let mut child_joints: Vec<Vec<usize>> = vec![Vec::new(); links.len()];
-    let mut has_parent = vec![false; links.len()];
-    for (j, joint) in joints.iter().enumerate() {
-        child_joints[link_index[joint.parent.as_str()]].push(j);
-        has_parent[link_index[joint.child.as_str()]] = true;
-    }
-    let root_link = has_parent.iter().position(|p| !p).unwrap_or(0);
+    let tree = LinkTree::new(&links, &joints);
+    let mut assembly = Assembly::rooted_at(&links[tree.root]);
+    assembly.fold(&source, &links, &joints, &tree)?;
+    check_bodies(&source, &name, &assembly.bodies)?;
+    Ok(assembly.into_model(name, source, warnings))
+}
 
-    let mut bodies = vec![Body {
-        name: links[root_link].name.clone(),
-        parent: None,
-        children: Vec::new(),
-        inertial: links[root_link].inertial,
-        links: vec![0],
-    }];
-    let mut model_joints = Vec::new();
-    let mut frames = vec![LinkFrame {
-        name: links[root_link].name.clone(),
-        body: 0,
-        placement: Transform::identity(),
-        fixed_joint: None,
-    }];
-    // Depth-first over links with an explicit stack; children pushed in reverse to visit them in order.
-    // Each entry: (joint index, body of its parent link, placement of the parent link in that body).
-    let mut stack: Vec<(usize, usize, Transform)> = Vec::new();
-    let push_children = |stack: &mut Vec<(usize, usize, Transform)>,
-                         link: usize,
-                         body: usize,
-                         placement: Transform| {
-        for &j in child_joints[link].iter().rev() {
-            stack.push((j, body, placement));
+/// The description's links as a tree: each link's index by name, its child joints in description order
+/// (validation guarantees one parent per link) and the root link.
+struct LinkTree<'a> {
+    index: HashMap<&'a str, usize>,
+    child_joints: Vec<Vec<usize>>,
+    root: usize,
+}
+
+impl<'a> LinkTree<'a> {
+    fn new(links: &'a [LinkDescription], joints: &[JointDescription]) -> LinkTree<'a> {
+        let index: HashMap<&str, usize> = links
+            .iter()
+            .enumerate()
+            .map(|(i, l)| (l.name.as_str(), i))
+            .collect();
+        let mut child_joints: Vec<Vec<usize>> = vec![Vec::new(); links.len()];
+        let mut has_parent = vec![false; links.len()];
+        for (j, joint) in joints.iter().enumerate() {
+            child_joints[index[joint.parent.as_str()]].push(j);
+            has_parent[index[joint.child.as_str()]] = true;
         }
-    };
-    push_children(&mut stack, root_link, 0, Transform::identity());
-    while let Some((j, parent_body, parent_link_placement)) = stack.pop() {
-        let joint = &joints[j];
-        let child_link = link_index[joint.child.as_str()];
-        let joint_frame = parent_link_placement.compose(&joint.origin);
-        let link = &links[child_link];
-        if !joint_frame.is_finite() {
-            return Err(overflow(
-                &source,
-                format!("joint '{}' <origin>", joint.name),
-                format!(
-                    "its frame's placement in body '{}'",
-                    bodies[parent_body].name
-                ),
-                vector_text(&joint_frame.translation),
-            ));
+        let root = has_parent.iter().position(|p| !p).unwrap_or(0);
+        LinkTree {
+            index,
+            child_joints,
+            root,
         }
-        if joint.kind.is_movable() {
-            let body = bodies.len();
-            model_joints.push(Joint {
-                name: joint.name.clone(),
-                kind: joint.kind,
-                axis: joint.axis,
-                parent_body,
-                child_body: body,
-                placement: joint_frame,
-                limits: joint.limits,
-                mimic: joint.mimic.clone(),
-                dynamics: joint.dynamics,
-            });
-            bodies[parent_body].children.push(body);
-            bodies.push(Body {
-                name: link.name.clone(),
-                parent: Some(parent_body),
+    }
+}
+
+/// One pending joint of the depth-first fold: its index, the body of its parent link and the parent
+/// link's placement in that body.
+type Pending = (usize, usize, Transform);
+
+/// The model's bodies, movable joints and link frames as the fold builds them.
+struct Assembly {
+    bodies: Vec<Body>,
+    joints: Vec<Joint>,
+    frames: Vec<LinkFrame>,
+}
+
+impl Assembly {
+    /// The root link alone: body 0 and frame 0.
+    fn rooted_at(root: &LinkDescription) -> Assembly {
+        Assembly {
+            bodies: vec![Body {
+                name: root.name.clone(),
+                parent: None,
                 children: Vec::new(),
-                inertial: link.inertial,
-                links: vec![frames.len()],
-            });
-            frames.push(LinkFrame {
-                name: link.name.clone(),
-                body,
+                inertial: root.inertial,
+                links: vec![0],
+            }],
+            joints: Vec::new(),
+            frames: vec![LinkFrame {
+                name: root.name.clone(),
+                body: 0,
                 placement: Transform::identity(),
                 fixed_joint: None,
-            });
-            push_children(&mut stack, child_link, body, Transform::identity());
-        } else {
-            let merged = link.inertial.expressed_in_parent(&joint_frame);
-            let target = &mut bodies[parent_body];
-            target.inertial = target.inertial.combined(&merged);
-            check_inertial(
-                &source,
-                &target.inertial,
-                || {
-                    format!(
-                        "link '{}' (welded to body '{}' by fixed joint '{}')",
-                        link.name, target.name, joint.name
-                    )
-                },
-                "merged",
-            )?;
-            target.links.push(frames.len());
-            frames.push(LinkFrame {
-                name: link.name.clone(),
-                body: parent_body,
-                placement: joint_frame,
-                fixed_joint: Some(joint.name.clone()),
-            });
-            push_children(&mut stack, child_link, parent_body, joint_frame);
+            }],
         }
     }
+
+    /// Depth-first over the links with an explicit stack (children pushed in reverse, so that they are
+    /// visited in order): a movable joint starts a body, a fixed joint welds its child link to its
+    /// parent's body.
+    fn fold(
+        &mut self,
+        source: &str,
+        links: &[LinkDescription],
+        joints: &[JointDescription],
+        tree: &LinkTree<'_>,
+    ) -> Result<(), GraphError> {
+        let mut stack: Vec<Pending> = Vec::new();
+        let push_children = |stack: &mut Vec<Pending>, link: usize, body: usize, at: Transform| {
+            stack.extend(tree.child_joints[link].iter().rev().map(|&j| (j, body, at)));
+        };
+        push_children(&mut stack, tree.root, 0, Transform::identity());
+        while let Some((j, parent_body, parent_link_placement)) = stack.pop() {
+            let joint = &joints[j];
+            let child_link = tree.index[joint.child.as_str()];
+            let joint_frame = parent_link_placement.compose(&joint.origin);
+            if !joint_frame.is_finite() {
+                return Err(overflow(
+                    source,
+                    format!("joint '{}' <origin>", joint.name),
+                    format!(
+                        "its frame's placement in body '{}'",
+                        self.bodies[parent_body].name
+                    ),
+                    vector_text(&joint_frame.translation),
+                ));
+            }
+            let link = &links[child_link];
+            if joint.kind.is_movable() {
+                let body = self.add_movable(joint, link, parent_body, joint_frame);
+                push_children(&mut stack, child_link, body, Transform::identity());
+            } else {
+                self.weld(source, joint, link, parent_body, joint_frame)?;
+                push_children(&mut stack, child_link, parent_body, joint_frame);
+            }
+        }
+        Ok(())
+    }
+
+    /// A movable joint at `placement` in `parent_body`: a new body for `link`, its index returned.
+    fn add_movable(
+        &mut self,
+        joint: &JointDescription,
+        link: &LinkDescription,
+        parent_body: usize,
+        placement: Transform,
+    ) -> usize {
+        let body = self.bodies.len();
+        self.joints.push(Joint {
+            name: joint.name.clone(),
+            kind: joint.kind,
+            axis: joint.axis,
+            parent_body,
+            child_body: body,
+            placement,
+            limits: joint.limits,
+            mimic: joint.mimic.clone(),
+            dynamics: joint.dynamics,
+        });
+        self.bodies[parent_body].children.push(body);
+        self.bodies.push(Body {
+            name: link.name.clone(),
+            parent: Some(parent_body),
+            children: Vec::new(),
+            inertial: link.inertial,
+            links: vec![self.frames.len()],
+        });
+        self.frames.push(LinkFrame {
+            name: link.name.clone(),
+            body,
+            placement: Transform::identity(),
+            fixed_joint: None,
+        });
+        body
+    }
+
+    /// A fixed joint at `placement` in `body`: `link`'s inertia merged into the body (checked finite)
+    /// and its frame placed there.
+    fn weld(
+        &mut self,
+        source: &str,
+        joint: &JointDescription,
+        link: &LinkDescription,
+        body: usize,
+        placement: Transform,
+    ) -> Result<(), GraphError> {
+        let merged = link.inertial.expressed_in_parent(&placement);
+        let target = &mut self.bodies[body];
+        target.inertial = target.inertial.combined(&merged);
+        check_inertial(
+            source,
+            &target.inertial,
+            || {
+                format!(
+                    "link '{}' (welded to body '{}' by fixed joint '{}')",
+                    link.name, target.name, joint.name
+                )
+            },
+            "merged",
+        )?;
+        target.links.push(self.frames.len());
+        self.frames.push(LinkFrame {
+            name: link.name.clone(),
+            body,
+            placement,
+            fixed_joint: Some(joint.name.clone()),
+        });
+        Ok(())
+    }
+
+    /// The finished model, with its name lookups and compiled joints.
+    fn into_model(self, name: String, source: String, warnings: Vec<Warning>) -> Model {
+        let joint_lookup = self
+            .joints
+            .iter()
+            .enumerate()
+            .map(|(i, j)| (j.name.clone(), i))
+            .collect();
+        let link_lookup = self
+            .frames
+            .iter()
+            .enumerate()
+            .map(|(i, f)| (f.name.clone(), i))
+            .collect();
+        let compiled = self.joints.iter().map(CompiledJoint::new).collect();
+        Model {
+            name,
+            source,
+            bodies: self.bodies,
+            joints: self.joints,
+            compiled,
+            frames: self.frames,
+            joint_lookup,
+            link_lookup,
+            warnings,
+        }
+    }
+}
+
+/// Every body's inertial data, its inertia about its own frame and the total mass checked finite.
+fn check_bodies(source: &str, robot: &str, bodies: &[Body]) -> Result<(), GraphError> {
     let mut total_mass = 0.0;
-    for body in &bodies {
+    for body in bodies {
         let element = || format!("link '{}'", body.name);
-        check_inertial(&source, &body.inertial, element, "body")?;
+        check_inertial(source, &body.inertial, element, "body")?;
         let about_frame = inertia_about_frame(&body.inertial);
         if !about_frame.iter().all(|x| x.is_finite()) {
             return Err(overflow(
-                &source,
+                source,
                 element(),
                 "its inertia about the link frame, I_c + m (|c|² 1 - c cᵀ),".to_string(),
                 format!(
@@ -374,34 +481,13 @@ fn compile(description: RobotDescription, warnings: Vec<Warning>) -> Result<Mode
     }
     if !total_mass.is_finite() {
         return Err(overflow(
-            &source,
-            format!("robot '{name}'"),
+            source,
+            format!("robot '{robot}'"),
             "the total mass".to_string(),
             format!("{} kg", number_text(total_mass)),
         ));
     }
-    let joint_lookup = model_joints
-        .iter()
-        .enumerate()
-        .map(|(i, j)| (j.name.clone(), i))
-        .collect();
-    let link_lookup = frames
-        .iter()
-        .enumerate()
-        .map(|(i, f)| (f.name.clone(), i))
-        .collect();
-    let compiled = model_joints.iter().map(CompiledJoint::new).collect();
-    Ok(Model {
-        name,
-        source,
-        bodies,
-        joints: model_joints,
-        compiled,
-        frames,
-        joint_lookup,
-        link_lookup,
-        warnings,
-    })
+    Ok(())
 }
 
 fn overflow(source: &str, element: String, quantity: String, detail: String) -> GraphError {
