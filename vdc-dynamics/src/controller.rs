@@ -9,6 +9,15 @@
 //! 6. P-function adaptation of every θ̂ (skipped in the non-adaptive mode).
 //!
 //! All buffers live in the controller; a step allocates nothing.
+//!
+//! A floating base is measured before each step ([`VdcController::set_base_motion`]); a free-flying one
+//! is one more controlled body with its own desired pose and wrench command (`free_flying`,
+//! [`VdcController::set_free_flying`]).
+
+mod free_flying;
+
+use free_flying::FreeFlyingBase;
+pub use free_flying::{BaseControlSnapshot, BaseGains};
 
 use nalgebra::Vector3;
 use vdc_graph::kinematics::{BodyMotion, BodyVisitor, JointRates, Root, forward_pass};
@@ -138,13 +147,16 @@ pub struct VdcController {
     known_wrenches: ExternalWrenches,
     /// The measured motion of a floating base (`None`: welded to the world).
     base_motion: Option<BaseMotion>,
+    /// A free-flying base's desired pose, gains, estimates and last command (`None`: not controlled).
+    free_flying: Option<Box<FreeFlyingBase>>,
 }
 
 /// What the controller measures of a floating base before a step.
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct BaseMotion {
-    /// `^{I}R_{B_0}`, for gravity in the base frame.
-    rotation: nalgebra::Matrix3<f64>,
+    /// `^{I}T_{B_0}`: its rotation for gravity in the base frame, the whole pose for a free-flying base's
+    /// pose error.
+    pose: Transform,
     /// `^{B_0}V`.
     velocity: SpatialVector,
     /// `d/dt ^{B_0}V`.
@@ -194,6 +206,7 @@ impl VdcController {
             known_loads: Vec::new(),
             known_wrenches,
             base_motion: None,
+            free_flying: None,
         })
     }
 
@@ -221,7 +234,7 @@ impl VdcController {
             });
         }
         self.base_motion = Some(BaseMotion {
-            rotation: base.pose.rotation,
+            pose: base.pose,
             velocity: base.velocity,
             acceleration: *acceleration,
         });
@@ -231,6 +244,54 @@ impl VdcController {
     /// Back to a base welded to the world.
     pub fn clear_base_motion(&mut self) {
         self.base_motion = None;
+    }
+
+    /// Makes the floating base free-flying (theory note §7.1): from the next step on, its required
+    /// velocity follows `trajectory` (`^{B_0}V_r = V_d + λ e` with the pose error on SE(3), see
+    /// `controller::free_flying`), its parameters (the root link's, from the controller's model, with
+    /// the settings' bound rule) are adapted like any body's, and the step computes a base wrench
+    /// command, [`VdcController::base_wrench`]. Each step then needs the base's measured motion
+    /// ([`VdcController::set_base_motion`]; its acceleration is not used: `d/dt V_r` is analytic).
+    pub fn set_free_flying(
+        &mut self,
+        trajectory: Box<dyn crate::trajectory::BaseTrajectory>,
+        gains: BaseGains,
+    ) -> Result<(), DynamicsError> {
+        let base = FreeFlyingBase::new(
+            &self.robot,
+            &self.layout,
+            &self.settings.bounds,
+            trajectory,
+            gains,
+        )?;
+        self.free_flying = Some(Box::new(base));
+        Ok(())
+    }
+
+    /// The wrench command of a free-flying base from the last step (base frame, about its origin):
+    /// `^{B_0}F_r`, to be held on the base until the next step. `None` unless free-flying.
+    pub fn base_wrench(&self) -> Option<SpatialVector> {
+        self.free_flying.as_ref().map(|f| f.snapshot.wrench)
+    }
+
+    /// A free-flying base's desired pose, pose errors, required motion and wrench of the last step.
+    pub fn base_control(&self) -> Option<&BaseControlSnapshot> {
+        self.free_flying.as_ref().map(|f| &f.snapshot)
+    }
+
+    /// A free-flying base's estimates (with bounds and gains), in the parameterization's order.
+    pub fn base_parameters(&self) -> Option<&ProjectedEstimates> {
+        self.free_flying.as_ref().map(|f| &f.estimates)
+    }
+
+    /// A free-flying base's nominal parameters (the controller model's root link).
+    pub fn base_nominal_parameters(&self) -> Option<&[f64]> {
+        self.free_flying.as_ref().map(|f| f.nominal.as_slice())
+    }
+
+    /// A free-flying base's gains.
+    pub fn base_gains(&self) -> Option<&BaseGains> {
+        self.free_flying.as_ref().map(|f| &f.gains)
     }
 
     /// The controller's robot model.
@@ -328,6 +389,9 @@ impl VdcController {
             let dt = t - last;
             if dt > 0.0 {
                 self.parameters.update(&self.s, dt);
+                if let Some(base) = self.free_flying.as_deref_mut() {
+                    base.estimates.update(&base.signals, dt);
+                }
             }
         }
         self.last_time = Some(t);
@@ -368,11 +432,25 @@ impl VdcController {
         // net force F*_r = Y θ̂ + K (V_r - V) - F_known with its adaptation signal s = Yᵀ (V_r - V).
         let layout = self.layout;
         let theta = &self.parameters.estimate;
-        let (velocity, acceleration) = root_motion(&self.robot, &self.base_motion);
-        let root = Root {
-            velocity,
-            acceleration,
+        let root = match (&self.base_motion, self.free_flying.as_deref_mut()) {
+            (Some(m), Some(base)) => {
+                let up = -(m.pose.rotation.transpose() * self.robot.gravity());
+                base.required_root(t, &m.pose, &m.velocity, &up)?
+            }
+            (None, Some(_)) => {
+                return Err(DynamicsError::InvalidParameter {
+                    what: "free-flying base".to_string(),
+                    message: "its measured pose and velocity must be set before every step"
+                        .to_string(),
+                });
+            }
+            (motion, None) => root_motion(&self.robot, motion),
         };
+        let base = self.free_flying.as_deref_mut().map(|b| BaseBlock {
+            k: &b.gains.k_body,
+            estimate: &b.estimates.estimate,
+            signals: &mut b.signals,
+        });
         let rates = JointRates {
             q,
             qd,
@@ -392,6 +470,7 @@ impl VdcController {
             signals: &mut self.s,
             known,
             forces_r: &mut snap.forces_r,
+            base,
         };
         forward_pass(model, &root, rates, &mut motion, &mut required);
         // The backward pass: required cut forces F_r and the joints' share τ_ar = Sᵀ F_r.
@@ -401,6 +480,18 @@ impl VdcController {
             &mut snap.forces_r,
             &mut snap.tau_ar,
         );
+        // A free-flying base's wrench command: its own F*_r with every child's required force carried
+        // to it, ^{B_0}F_r = F*_r0 + Σ ^{B_0}U_c F_rc.
+        if let Some(base) = self.free_flying.as_deref_mut() {
+            base.snapshot.wrench = snap.forces_r[0];
+            if let Some(bad) = snap.forces_r[0].iter().find(|x| !x.is_finite()) {
+                return Err(DynamicsError::NonFinite {
+                    what: "computed base wrench",
+                    joint: "(free-flying base)".to_string(),
+                    value: *bad,
+                });
+            }
+        }
 
         // Joint (actuator) control and its adaptation signal.
         for j in 0..n {
@@ -481,8 +572,8 @@ impl VdcController {
 }
 
 /// Every body's required net force `F*_r = Y θ̂ + K (V_r - V) - F_known` and its adaptation signal
-/// `s = Yᵀ (V_r - V)`, formed as soon as the forward pass knows the body's motion. The root is not
-/// adapted: its required net force is only the known wrench on it.
+/// `s = Yᵀ (V_r - V)`, formed as soon as the forward pass knows the body's motion. The root is adapted
+/// only when it is a free-flying base; otherwise its required net force is only the known wrench on it.
 struct RequiredForces<'a> {
     gains: &'a [JointGains],
     layout: ParameterLayout,
@@ -492,51 +583,80 @@ struct RequiredForces<'a> {
     signals: &'a mut [f64],
     known: Option<&'a [SpatialVector]>,
     forces_r: &'a mut [SpatialVector],
+    /// A free-flying base's gains, estimates and signals.
+    base: Option<BaseBlock<'a>>,
 }
 
-/// The root's `(V, d/dt V_r)` with gravity folded in (`[R^T(-g); 0]` added). A fixed base: `(0, [-g; 0])`.
-/// A free-floating base (theory note §7.1): its required velocity is its measured one, `^{B_0}V_r =
-/// ^{B_0}V`, so the root cut carries no virtual power, and `d/dt ^{B_0}V_r` is the measured acceleration.
-fn root_motion(robot: &Robot, base: &Option<BaseMotion>) -> (SpatialVector, SpatialVector) {
+/// The root's block of [`RequiredForces`] when the base is free-flying.
+struct BaseBlock<'a> {
+    k: &'a [f64; 6],
+    estimate: &'a [f64],
+    signals: &'a mut [f64],
+}
+
+/// The root's motion with gravity folded in (`[R^T(-g); 0]` added). A fixed base: `V = V_r = 0`,
+/// `d/dt V_r = [-g; 0]`. A free-floating base (theory note §7.1): its required velocity is its measured
+/// one, `^{B_0}V_r = ^{B_0}V`, so the root cut carries no virtual power, and `d/dt ^{B_0}V_r` is the
+/// measured acceleration.
+fn root_motion(robot: &Robot, base: &Option<BaseMotion>) -> Root {
     match base {
-        None => (
-            SpatialVector::zeros(),
-            spatial(&(-robot.gravity()), &Vector3::zeros()),
-        ),
+        None => Root::fixed(spatial(&(-robot.gravity()), &Vector3::zeros())),
         Some(m) => {
-            let up = -(m.rotation.transpose() * robot.gravity());
-            (m.velocity, m.acceleration + spatial(&up, &Vector3::zeros()))
+            let up = -(m.pose.rotation.transpose() * robot.gravity());
+            Root {
+                velocity: m.velocity,
+                velocity_r: m.velocity,
+                acceleration: m.acceleration + spatial(&up, &Vector3::zeros()),
+            }
         }
     }
+}
+
+/// `Y θ̂ + K (V_r - V)` of one body, writing its signal `s = Yᵀ (V_r - V)`.
+#[inline(always)]
+fn body_force(
+    parameterization: Parameterization,
+    k: &[f64; 6],
+    estimate: &[f64],
+    s: &mut [f64],
+    motion: [&SpatialVector; 3],
+) -> SpatialVector {
+    let [v, v_r, a_r] = motion;
+    let error = v_r - v;
+    let damping = SpatialVector::new(
+        k[0] * error[0],
+        k[1] * error[1],
+        k[2] * error[2],
+        k[3] * error[3],
+        k[4] * error[4],
+        k[5] * error[5],
+    );
+    let model_force = match parameterization {
+        Parameterization::Zhu13 => zhu_force_and_signal(&angular(v), v_r, a_r, estimate, &error, s),
+        Parameterization::Physical10 => physical_force_and_signal(v, v_r, a_r, estimate, &error, s),
+    };
+    model_force + damping
 }
 
 impl BodyVisitor for RequiredForces<'_> {
     #[inline(always)]
     fn visit(&mut self, b: usize, v: &SpatialVector, v_r: &SpatialVector, a_r: &SpatialVector) {
+        let parameterization = self.layout.parameterization();
         let mut force = SpatialVector::zeros();
         if b > 0 {
             let range = self.layout.body(b - 1);
             let estimate = &self.estimates[range.clone()];
             let s = &mut self.signals[range];
-            let error = v_r - v;
             let k = &self.gains[b - 1].k_body;
-            let damping = SpatialVector::new(
-                k[0] * error[0],
-                k[1] * error[1],
-                k[2] * error[2],
-                k[3] * error[3],
-                k[4] * error[4],
-                k[5] * error[5],
+            force = body_force(parameterization, k, estimate, s, [v, v_r, a_r]);
+        } else if let Some(base) = self.base.as_mut() {
+            force = body_force(
+                parameterization,
+                base.k,
+                base.estimate,
+                base.signals,
+                [v, v_r, a_r],
             );
-            let model_force = match self.layout.parameterization() {
-                Parameterization::Zhu13 => {
-                    zhu_force_and_signal(&angular(v), v_r, a_r, estimate, &error, s)
-                }
-                Parameterization::Physical10 => {
-                    physical_force_and_signal(v, v_r, a_r, estimate, &error, s)
-                }
-            };
-            force = model_force + damping;
         }
         if let Some(known) = self.known {
             force -= known[b];

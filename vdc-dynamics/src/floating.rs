@@ -116,6 +116,7 @@ pub fn floating_inverse_dynamics(
     ws.ws.check_fits(robot)?;
     let root = Root {
         velocity: base.velocity,
+        velocity_r: base.velocity,
         acceleration: base_acceleration + gravity_in_base(robot, base),
     };
     newton_euler(robot, &mut ws.ws, &root, q, qd, qdd, tau);

@@ -355,11 +355,7 @@ pub fn adaptation_gains_for_motion(
         let a = motion_accelerations
             .and_then(|sizes| sizes.get(j + 1))
             .map_or(a_g, |&a| if a > a_g { a } else { a_g });
-        let mass = beta2 * inertia.mass.max(0.0) / (a * a);
-        let l2 = radius_of_gyration(inertia).powi(2);
-        rho[layout.mass(j)] = mass;
-        rho[layout.first_moment(j)].fill(mass * l2);
-        rho[layout.inertia(j)].fill(mass * l2 * l2);
+        body_adaptation_gains(inertia, beta2, a, &layout, j, &mut rho);
     }
     // The joint regressor's sizes for tracking errors of 0.1 rad: rate v = 0.1 rad · λ, acceleration λ v.
     let lambda = rule.lambda;
@@ -448,6 +444,61 @@ impl BodyVisitor for MotionSizes {
             self.largest[b] = size;
         }
     }
+}
+
+/// One body's scale-free adaptation gains into `rho`'s block `j` of `layout`, its regressor sized by the
+/// acceleration `a`: `ρ = β² m / a²` for the mass, times `L²` for the first moments and `L⁴` for the
+/// second moments (`L` the radius of gyration).
+fn body_adaptation_gains(
+    inertia: &RigidBodyInertia,
+    beta2: f64,
+    a: f64,
+    layout: &ParameterLayout,
+    j: usize,
+    rho: &mut [f64],
+) {
+    let mass = beta2 * inertia.mass.max(0.0) / (a * a);
+    let l2 = radius_of_gyration(inertia).powi(2);
+    rho[layout.mass(j)] = mass;
+    rho[layout.first_moment(j)].fill(mass * l2);
+    rho[layout.inertia(j)].fill(mass * l2 * l2);
+}
+
+/// The rule's gains for a free-flying base (the root link as one more body): λ as the joints'
+/// (`min(lambda, control_rate / 50)`), `K = body_bandwidth · diag(M_A)` of the root link (floored like
+/// every body's) times `scale`, the sampled-loop guard's factor of the joints' gains
+/// ([`ModelGains::scale`]), and the scale-free ρ of a body with gravity's regressor size.
+pub fn free_flying_gains(
+    robot: &Robot,
+    control_rate: f64,
+    rule: &GainRule,
+    parameterization: Parameterization,
+    scale: f64,
+) -> Result<crate::controller::BaseGains, DynamicsError> {
+    rule.validate()?;
+    if !(control_rate.is_finite() && control_rate > 0.0) {
+        return Err(DynamicsError::InvalidParameter {
+            what: "control_rate".to_string(),
+            message: format!("{control_rate} Hz must be positive and finite"),
+        });
+    }
+    let rotor = robot
+        .actuators()
+        .iter()
+        .fold(0.0f64, |m, a| m.max(a.rotor_inertia));
+    let floors = body_inertia_floors(robot.inertias(), rotor);
+    let base = &robot.inertias()[0];
+    let k_body = body_gain(base, rule.body_bandwidth * scale, floors);
+    let a_g = robot.gravity().norm().max(1.0);
+    let beta2 = rule.adaptation_bandwidth * rule.adaptation_bandwidth;
+    let layout = ParameterLayout::new(parameterization, 1, false);
+    let mut rho = vec![0.0; layout.per_body()];
+    body_adaptation_gains(base, beta2, a_g, &layout, 0, &mut rho);
+    Ok(crate::controller::BaseGains {
+        lambda: rule.lambda.min(control_rate / 50.0),
+        k_body,
+        rho,
+    })
 }
 
 impl ControllerSettings {

@@ -30,7 +30,9 @@ pub mod trajectory;
 
 pub use actuator::{Actuator, FrictionModel};
 pub use adaptation::{BoundRule, ProjectedEstimates};
-pub use controller::{ControllerSettings, JointGains, Parameterization, VdcController};
+pub use controller::{
+    BaseControlSnapshot, BaseGains, ControllerSettings, JointGains, Parameterization, VdcController,
+};
 pub use error::DynamicsError;
 pub use external::{ExternalLoad, ExternalWrenches, WrenchFrame};
 pub use forward_dynamics::forward_dynamics;

@@ -4,7 +4,7 @@
 
 mod base;
 
-pub use base::BaseStatistics;
+pub use base::{BaseStatistics, PoseTracking};
 
 use crate::controller::VdcController;
 use crate::error::DynamicsError;
@@ -211,9 +211,18 @@ impl<'a> Simulator<'a> {
             .certify
             .then(|| StabilityMonitor::new(controller, plant.robot()));
         let base = match (plant.base(), plant.momentum()) {
-            (Some(state), Some(momentum)) => Some(BaseStatistics::start(&state, &momentum)),
+            (Some(state), Some(momentum)) => Some(BaseStatistics {
+                tracking: controller.base_control().map(|_| PoseTracking::default()),
+                ..BaseStatistics::start(&state, &momentum)
+            }),
             _ => None,
         };
+        if controller.base_control().is_some() && plant.base().is_none() {
+            return Err(DynamicsError::InvalidParameter {
+                what: "free-flying base".to_string(),
+                message: "the controller flies the base, but the plant's base is fixed".to_string(),
+            });
+        }
         Ok(Simulator {
             base,
             base_acceleration: SpatialVector::zeros(),
@@ -272,7 +281,8 @@ impl<'a> Simulator<'a> {
         self.qd.copy_from_slice(self.plant.qd());
         self.held.copy_from_slice(&self.tau);
         // A floating base is measured like the joints: pose, velocity and acceleration (see
-        // `BASE_ACCELERATION_FILTER` for how the acceleration reading is filtered, and why).
+        // `BASE_ACCELERATION_FILTER` for how the acceleration reading is filtered, and why; a
+        // free-flying base does not use it, its d/dt V_r being analytic).
         let base = self.plant.base();
         if let Some(state) = &base {
             let reading = self.plant.base_acceleration();
@@ -284,20 +294,37 @@ impl<'a> Simulator<'a> {
             }
         }
         self.controller.step(t, &self.q, &self.qd, &mut self.tau)?;
+        let wrench = self.controller.base_wrench();
+        if let (Some(tracking), Some(control)) = (
+            self.base.as_mut().and_then(|b| b.tracking.as_mut()),
+            self.controller.base_control(),
+        ) {
+            let position = control.position_error.norm();
+            tracking.observe(position, control.angle_error, t >= self.tail_start);
+        }
         let nu_total = match self.monitor.as_mut() {
             Some(monitor) => {
-                // The period that ends now, under the torque it was held at; then the new period's
-                // start under the new torque (the plant keeps the latter for its next integration step).
+                // The period that ends now, under the torque (and base wrench) it was held at; then the
+                // new period's start under the new ones (the plant keeps them for its next integration).
                 if step > 0 {
                     self.plant.accelerations(&self.held, &mut self.qdd)?;
                     let truth = self.plant.cut_forces(&self.qdd)?;
                     monitor.observe_end_of_period(self.controller, &truth, &self.held);
                 }
+                if let Some(w) = &wrench {
+                    self.plant.set_base_wrench(w)?;
+                }
                 self.plant.accelerations(&self.tau, &mut self.qdd)?;
                 let truth = self.plant.cut_forces(&self.qdd)?;
                 Some(monitor.observe(self.controller, &truth))
             }
-            None => None,
+            None => {
+                // A free-flying base's thrusters hold the new wrench over the period, like the torques.
+                if let Some(w) = &wrench {
+                    self.plant.set_base_wrench(w)?;
+                }
+                None
+            }
         };
         let desired = &self.controller.snapshot().desired;
         for j in 0..n {

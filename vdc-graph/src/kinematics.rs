@@ -49,11 +49,17 @@ pub fn link_world_poses(model: &Model, body_world: &[Transform], out: &mut [Tran
 /// free 6-DoF joint, `S = I₆`) the base's own velocity. The acceleration carries gravity folded in:
 /// `d/dt V_0 + [^{B_0}R_I g; 0]` with `g` the gravity vector flipped ("up"), so that every body's gravity
 /// term `G = M [^B R_I g; 0]` is part of its acceleration.
+///
+/// A controlled base (a free-flying one, with thrusters) has a required velocity `^{B_0}V_r` of its own,
+/// apart from its measured `^{B_0}V`; `acceleration` is then `d/dt ^{B_0}V_r`. Everywhere else the two
+/// velocities are the same.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Root {
-    /// `^{B_0}V`.
+    /// `^{B_0}V`, the measured (or actual) velocity.
     pub velocity: SpatialVector,
-    /// `d/dt ^{B_0}V`, gravity folded in.
+    /// `^{B_0}V_r`, the required velocity the children's required velocities are carried from.
+    pub velocity_r: SpatialVector,
+    /// `d/dt ^{B_0}V_r` (`d/dt ^{B_0}V` for the actual motion), gravity folded in.
     pub acceleration: SpatialVector,
 }
 
@@ -62,6 +68,7 @@ impl Root {
     pub fn fixed(up: SpatialVector) -> Root {
         Root {
             velocity: SpatialVector::zeros(),
+            velocity_r: SpatialVector::zeros(),
             acceleration: up,
         }
     }
@@ -132,12 +139,12 @@ pub fn forward_pass<V: BodyVisitor>(
         velocities,
     } = motion;
     let mut measured = velocities.as_deref_mut();
-    velocities_r[0] = root.velocity;
+    velocities_r[0] = root.velocity_r;
     accelerations_r[0] = root.acceleration;
     if let Some(v) = measured.as_deref_mut() {
         v[0] = root.velocity;
     }
-    visitor.visit(0, &root.velocity, &root.velocity, &root.acceleration);
+    visitor.visit(0, &root.velocity, &root.velocity_r, &root.acceleration);
     for (j, joint) in model.compiled_joints().iter().enumerate() {
         let (b, p) = (j + 1, joint.parent);
         let parent = Parent {

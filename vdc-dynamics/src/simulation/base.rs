@@ -27,6 +27,50 @@ pub struct BaseStatistics {
     pub linear_scale: f64,
     /// Largest `Σ_b |L_b|` (about the system's mass centre) over the run.
     pub angular_scale: f64,
+    /// A free-flying base's pose errors against its desired pose (`None` unless free-flying).
+    pub tracking: Option<PoseTracking>,
+}
+
+/// How well a free-flying base followed its desired pose: the position error `|p_d - p|` and the attitude
+/// error's angle (of `Rᵀ R_d`) at every control step.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct PoseTracking {
+    /// Largest position error over the run, m.
+    pub max_position_error: f64,
+    /// Largest attitude error over the run, rad.
+    pub max_orientation_error: f64,
+    /// Largest position error over the second half of the run, m.
+    pub max_position_error_tail: f64,
+    /// Largest attitude error over the second half of the run, rad.
+    pub max_orientation_error_tail: f64,
+    squared_position: f64,
+    squared_orientation: f64,
+    samples: usize,
+}
+
+impl PoseTracking {
+    /// Takes in one control step's errors; `tail` when it lies in the second half of the run.
+    pub fn observe(&mut self, position: f64, orientation: f64, tail: bool) {
+        self.max_position_error = self.max_position_error.max(position);
+        self.max_orientation_error = self.max_orientation_error.max(orientation);
+        if tail {
+            self.max_position_error_tail = self.max_position_error_tail.max(position);
+            self.max_orientation_error_tail = self.max_orientation_error_tail.max(orientation);
+        }
+        self.squared_position += position * position;
+        self.squared_orientation += orientation * orientation;
+        self.samples += 1;
+    }
+
+    /// Root mean square of the position error over the steps observed, m.
+    pub fn rms_position_error(&self) -> f64 {
+        (self.squared_position / self.samples.max(1) as f64).sqrt()
+    }
+
+    /// Root mean square of the attitude error over the steps observed, rad.
+    pub fn rms_orientation_error(&self) -> f64 {
+        (self.squared_orientation / self.samples.max(1) as f64).sqrt()
+    }
 }
 
 impl BaseStatistics {

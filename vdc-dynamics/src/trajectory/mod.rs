@@ -32,11 +32,13 @@
 
 use std::fmt;
 
+mod base_pose;
 mod closure;
 mod expression;
 mod formula;
 mod spline;
 
+pub use base_pose::{BasePoseTarget, BaseTrajectory, RpyPoseTrajectory};
 pub use closure::ClosureTrajectory;
 pub use expression::ExpressionTrajectory;
 pub use formula::NESTING_LIMIT;
