@@ -18,7 +18,7 @@ use vdc_dynamics::{
 };
 use vdc_graph::Model;
 
-pub use base::{BaseMode, BaseSettings};
+pub use base::{BaseMode, BaseSettings, FreeFlyingTable};
 
 /// A scenario that cannot be used.
 #[derive(Debug, Error)]
@@ -209,6 +209,8 @@ pub struct Scenario {
     pub payloads: Vec<vdc_dynamics::Payload>,
     /// The root link: welded to the world or floating (`[base]`).
     pub base: BaseSettings,
+    /// A free-flying base's gains: the gain rule's for the root link, with `[base]`'s overrides.
+    pub base_gains: Option<vdc_dynamics::controller::BaseGains>,
 }
 
 impl Scenario {
@@ -220,6 +222,19 @@ impl Scenario {
             .clone()
             .with_gravity(self.controller_gravity)
             .unwrap_or_else(|_| self.plant.clone())
+    }
+
+    /// Makes a controller built from this scenario fly its base, if the scenario's base is free-flying:
+    /// the desired pose of `[base]` and [`Scenario::base_gains`].
+    pub fn fly_base(
+        &self,
+        controller: &mut vdc_dynamics::VdcController,
+    ) -> Result<(), vdc_dynamics::DynamicsError> {
+        if let (Some(table), Some(gains)) = (&self.base.free_flying, &self.base_gains) {
+            let trajectory = table.trajectory(&self.base.initial);
+            controller.set_free_flying(Box::new(trajectory), gains.clone())?;
+        }
+        Ok(())
     }
 
     /// Applies [`Scenario::rho_body_weights`] to a controller built from this scenario.
@@ -496,6 +511,18 @@ fn build(raw: ScenarioFile, path: &Path, base: &Path) -> Result<Scenario, Scenar
     )?;
     let payloads = check_loads(&check, &raw.loads, plant.model())?;
     let base = base::build_base(raw.base.as_ref(), &check)?;
+    let base_gains = match &base.free_flying {
+        Some(table) => Some(free_flying_gains(
+            &check,
+            table,
+            &plant,
+            simulation.control_rate,
+            &choices,
+            &adaptation,
+            gain_scale,
+        )?),
+        None => None,
+    };
     let name = raw.name.unwrap_or_else(|| {
         path.file_stem()
             .map(|s| s.to_string_lossy().into_owned())
@@ -518,7 +545,45 @@ fn build(raw: ScenarioFile, path: &Path, base: &Path) -> Result<Scenario, Scenar
         gain_scale,
         payloads,
         base,
+        base_gains,
     })
+}
+
+/// A free-flying base's gains: the rule's for the root link as one more body (scaled like the joints'
+/// by the sampled-loop guard), `[base]`'s `lambda` and `k_body` in their place when given, and the
+/// `[adaptation]` section's uniform `rho_body` and weights applied as to every body.
+fn free_flying_gains(
+    check: &Checker<'_>,
+    table: &FreeFlyingTable,
+    plant: &Robot,
+    control_rate: f64,
+    choices: &GainChoices,
+    adaptation: &AdaptationChoices,
+    scale: f64,
+) -> Result<vdc_dynamics::controller::BaseGains, ScenarioError> {
+    let mut gains = vdc_dynamics::gains::free_flying_gains(
+        plant,
+        control_rate,
+        &choices.rule,
+        choices.parameterization,
+        scale,
+    )
+    .map_err(|e| check.error("base", e.to_string()))?;
+    if let Some(lambda) = table.lambda {
+        gains.lambda = lambda;
+    }
+    if let Some(k) = table.k_body {
+        gains.k_body = k;
+    }
+    if let Some(rho) = adaptation.rho_body {
+        gains.rho.fill(rho);
+    }
+    if let Some(weights) = &adaptation.rho_body_weights {
+        for (rho, w) in gains.rho.iter_mut().zip(weights) {
+            *rho *= w;
+        }
+    }
+    Ok(gains)
 }
 
 /// The plant's gravity (Earth's by default) and the controller's (the plant's by default).

@@ -395,3 +395,39 @@ fn a_floating_base_simulator_period_allocates_nothing() {
     });
     assert_eq!(count, 0, "a floating-base simulator period allocated");
 }
+
+#[test]
+fn a_free_flying_simulator_period_allocates_nothing() {
+    // The quad-arm torso flying its base along a desired pose: the base's required motion, its wrench
+    // command, its adaptation, the wrench held on the plant and the pose statistics every period,
+    // certificate on.
+    let path = root().join("robots/quad_arm_torso/free_flying_motion.toml");
+    let mut scenario = Scenario::load(&path).unwrap();
+    let mut controller = VdcController::new(
+        scenario.plant.clone(),
+        scenario.controller.clone(),
+        std::mem::take(&mut scenario.trajectories),
+    )
+    .unwrap();
+    scenario.fly_base(&mut controller).unwrap();
+    assert!(controller.base_control().is_some());
+    let mut plant = Plant::new(
+        scenario.plant.clone(),
+        &scenario.initial_q,
+        &scenario.initial_qd,
+    )
+    .unwrap()
+    .with_floating_base(&scenario.base.initial)
+    .unwrap();
+    let mut simulator = Simulator::new(&mut plant, &mut controller, &scenario.simulation).unwrap();
+    let mut observer = |_: &vdc::dynamics::StepRecord<'_>| {};
+    for _ in 0..3 {
+        assert!(simulator.step_period(&mut observer).unwrap());
+    }
+    let count = allocations(|| {
+        for _ in 0..20 {
+            assert!(simulator.step_period(&mut observer).unwrap());
+        }
+    });
+    assert_eq!(count, 0, "a free-flying simulator period allocated");
+}

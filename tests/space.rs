@@ -1,12 +1,20 @@
 //! The space robot: the paper's dual-arm robot on a free-floating base (`robots/dual_arm_3link/space.toml`)
 //! tracks its joints while the base turns and drifts, with the momentum that the physics conserves kept by
-//! the integration; a floating plant against motions known in closed form; bad `[base]` tables named.
+//! the integration; a floating plant against motions known in closed form; a free-flying base whose
+//! controller reproduces the inverse dynamics' base wrench on its desired motion, whose required velocity
+//! has the derivative that finite differences give, and which holds or follows its pose in closed loop
+//! (the paper's robot and the quad-arm torso); bad `[base]` tables named.
 
 use std::path::{Path, PathBuf};
 
 use serde_json::Value;
-use vdc::dynamics::floating::BaseState;
-use vdc::dynamics::{Plant, Robot};
+use vdc::dynamics::floating::{BaseState, FloatingWorkspace, floating_inverse_dynamics};
+use vdc::dynamics::trajectory::{
+    BasePoseTarget, BaseTrajectory, ExpressionTrajectory, JointTrajectory, RpyPoseTrajectory,
+};
+use vdc::dynamics::{
+    BaseGains, BoundRule, ControllerSettings, JointGains, Plant, Robot, VdcController,
+};
 use vdc::graph::{Model, SpatialVector, Transform};
 
 fn root() -> PathBuf {
@@ -157,8 +165,38 @@ fn bad_base_tables_name_the_key() {
         ),
         (
             "mode = \"free-floating\"",
-            "mode = \"free-flying\"",
-            "base.mode",
+            "mode = \"free-floating\"\ndesired_position = [\"0\", \"0\", \"0\"]",
+            "base.desired_position",
+        ),
+        (
+            "mode = \"free-floating\"",
+            "mode = \"fixed\"\nlambda = 5.0",
+            "base.lambda",
+        ),
+        (
+            "mode = \"free-floating\"",
+            "mode = \"free-flying\"\ndesired_position = [\"0\", \"0\"]",
+            "base.desired_position",
+        ),
+        (
+            "mode = \"free-floating\"",
+            "mode = \"free-flying\"\ndesired_rpy = [\"0\", \"sin(\", \"0\"]",
+            "base.desired_rpy",
+        ),
+        (
+            "mode = \"free-floating\"",
+            "mode = \"free-flying\"\ndesired_rpy = [\"0\", \"sqrt(t)\", \"0\"]",
+            "base.desired_rpy",
+        ),
+        (
+            "mode = \"free-floating\"",
+            "mode = \"free-flying\"\nlambda = -1.0",
+            "base.lambda",
+        ),
+        (
+            "mode = \"free-floating\"",
+            "mode = \"free-flying\"\nk_body = [1.0, 2.0]",
+            "base.k_body",
         ),
         ("rpy = [0.0, 0.0, 0.0]", "rpy = [0.0, 0.0]", "base.rpy"),
         (
@@ -207,4 +245,252 @@ fn bad_base_tables_name_the_key() {
         assert!(stderr.contains(key), "{to}: expected '{key}' in {stderr}");
     }
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+fn expr(text: &str) -> Box<dyn JointTrajectory> {
+    Box::new(ExpressionTrajectory::parse(text).unwrap())
+}
+
+/// A base path that moves and turns on every axis.
+fn base_path(offset: f64) -> RpyPoseTrajectory {
+    RpyPoseTrajectory::new(
+        [
+            expr("0.3 * sin(t)"),
+            expr("0.1 * t * t"),
+            expr("-0.2 * cos(0.5 * t)"),
+        ],
+        [
+            expr(&format!("{offset} + 0.2 * sin(0.7 * t)")),
+            expr("0.1 + 0.3 * t"),
+            expr(&format!("0.4 * cos(t) - {offset}")),
+        ],
+    )
+}
+
+/// The base state on a pose path: `V = [Rᵀ ṗ; Rᵀ ω]` (base frame, linear first).
+fn state_on(target: &BasePoseTarget) -> BaseState {
+    let rt = target.rotation.transpose();
+    let (v, w) = (rt * target.velocity, rt * target.angular_velocity);
+    BaseState {
+        pose: Transform::new(target.rotation, target.position),
+        velocity: SpatialVector::new(v.x, v.y, v.z, w.x, w.y, w.z),
+    }
+}
+
+fn flying_controller(robot: &Robot, hinge: &str, lambda: f64) -> VdcController {
+    let settings = ControllerSettings {
+        bounds: BoundRule {
+            initial_fraction: 1.0,
+            ..BoundRule::default()
+        },
+        adaptive: false,
+        ..ControllerSettings::uniform(1, JointGains::default())
+    };
+    let mut controller = VdcController::new(robot.clone(), settings, vec![expr(hinge)]).unwrap();
+    let gains = BaseGains {
+        lambda,
+        k_body: [100.0; 6],
+        rho: vec![1.0; 13],
+    };
+    controller
+        .set_free_flying(Box::new(base_path(0.0)), gains)
+        .unwrap();
+    controller
+}
+
+/// Oracle: the floating-base inverse dynamics (Newton–Euler from the base's motion, its acceleration by
+/// central differences of the path). On its desired motion with the true parameters, the required
+/// velocities are the actual ones everywhere, so the base wrench command is the wrench that makes the
+/// robot move so, gravity included.
+#[test]
+fn on_its_desired_motion_the_free_flying_base_wrench_is_the_inverse_dynamics_one() {
+    let robot = Robot::new(Model::from_urdf_str(TWO_BODIES, "<string>").unwrap());
+    let hinge = "0.5 * sin(2 * t)";
+    let mut controller = flying_controller(&robot, hinge, 5.0);
+    let path = base_path(0.0);
+    let (t, h) = (0.7, 1e-5);
+    let state = state_on(&path.evaluate(t));
+    let acceleration = (state_on(&path.evaluate(t + h)).velocity
+        - state_on(&path.evaluate(t - h)).velocity)
+        / (2.0 * h);
+    let joint = ExpressionTrajectory::parse(hinge).unwrap().evaluate(t);
+    // The acceleration reading is not used by a free-flying base: give a wrong one.
+    let reading = SpatialVector::from_element(7.0);
+    controller.set_base_motion(&state, &reading).unwrap();
+    let mut tau = [0.0];
+    controller
+        .step(t, &[joint.position], &[joint.velocity], &mut tau)
+        .unwrap();
+    let control = *controller.base_control().unwrap();
+    assert!(control.position_error.norm() < 1e-15, "{control:?}");
+    assert!(control.angle_error < 1e-7, "{control:?}");
+    let mut ws = FloatingWorkspace::new(&robot);
+    let (mut expected, mut tau_id) = (SpatialVector::zeros(), [0.0]);
+    floating_inverse_dynamics(
+        &robot,
+        &mut ws,
+        &state,
+        &acceleration,
+        &[joint.position],
+        &[joint.velocity],
+        &[joint.acceleration],
+        &mut expected,
+        &mut tau_id,
+    )
+    .unwrap();
+    let wrench = controller.base_wrench().unwrap();
+    let error = (wrench - expected).norm() / expected.norm();
+    eprintln!("base wrench: relative error {error:.3e}");
+    // Measured: 1.4e-12 relative (the differences' truncation and round-off at h = 1e-5).
+    assert!(error < 5e-12, "{wrench:?} vs {expected:?}: {error:.3e}");
+}
+
+/// Oracle: central differences of `^{B_0}V_r` over three control steps, with the base away from its
+/// desired pose (0.5 rad about two axes, metres off) and moving on a path of its own.
+#[test]
+fn the_free_flying_required_velocity_has_the_exact_derivative() {
+    let robot = Robot::new(Model::from_urdf_str(TWO_BODIES, "<string>").unwrap());
+    let hinge = "0.5 * sin(2 * t)";
+    let mut controller = flying_controller(&robot, hinge, 3.0);
+    let actual = RpyPoseTrajectory::new(
+        [expr("1 + 0.2 * t"), expr("-0.5"), expr("0.3 * sin(2 * t)")],
+        [expr("0.5"), expr("0.3 * cos(t)"), expr("-0.2 + 0.5 * t")],
+    );
+    let (t, h) = (1.1, 1e-5);
+    let joint = ExpressionTrajectory::parse(hinge).unwrap();
+    let mut samples = Vec::new();
+    for time in [t - h, t, t + h] {
+        let state = state_on(&actual.evaluate(time));
+        controller
+            .set_base_motion(&state, &SpatialVector::zeros())
+            .unwrap();
+        let d = joint.evaluate(time);
+        let mut tau = [0.0];
+        controller
+            .step(time, &[d.position + 0.1], &[d.velocity], &mut tau)
+            .unwrap();
+        samples.push(*controller.base_control().unwrap());
+    }
+    let angle = samples[1].angle_error;
+    assert!(angle > 0.3, "the attitude error is {angle}");
+    let differences = (samples[2].velocity_r - samples[0].velocity_r) / (2.0 * h);
+    let error = (differences - samples[1].acceleration_r).norm();
+    let scale = samples[1].acceleration_r.norm();
+    eprintln!("d/dt V_r: error {:.3e} relative", error / scale);
+    // Measured: 2.8e-11 relative (the differences' round-off at h = 1e-5).
+    assert!(
+        error < 1e-10 * scale,
+        "{differences:?} vs {:?}",
+        samples[1].acceleration_r
+    );
+}
+
+fn run_scenario(name: &str, scenario: &Path) -> Value {
+    let dir = scratch(name);
+    let run = vdc(&[
+        "simulate",
+        scenario.to_str().unwrap(),
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert_eq!(run.status.code(), Some(0), "{stderr}");
+    let s = summary(&dir);
+    eprintln!("{name}: {}", s["base"]);
+    for (joint, stats) in s["joints"].as_object().unwrap() {
+        eprintln!("{name}: {joint} tail {}", stats["max_abs_error_tail"]);
+    }
+    assert!(dir.join("base_motion.svg").exists());
+    let _ = std::fs::remove_dir_all(&dir);
+    s
+}
+
+fn tail_errors(s: &Value) -> (f64, f64, f64) {
+    let joints = s["joints"]
+        .as_object()
+        .unwrap()
+        .values()
+        .map(|j| number(&j["max_abs_error_tail"]))
+        .fold(0.0f64, f64::max);
+    let base = &s["base"];
+    assert_eq!(base["mode"], "free-flying");
+    (
+        joints,
+        number(&base["max_position_error_tail_m"]),
+        number(&base["max_orientation_error_tail_rad"]),
+    )
+}
+
+/// The paper's dual arm, free-flying: the base follows a small planar motion (x, y and yaw) while the
+/// arms track the paper's trajectories.
+#[test]
+fn the_free_flying_paper_robot_follows_its_base_motion_while_the_arms_track() {
+    let dir = scratch("flying_paper_input");
+    std::fs::create_dir_all(&dir).unwrap();
+    let original =
+        std::fs::read_to_string(root().join("robots/dual_arm_3link/space.toml")).unwrap();
+    let robot = root().join("robots/dual_arm_3link/robot.urdf");
+    let text = original
+        .replace(
+            "mode = \"free-floating\"",
+            "mode = \"free-flying\"\ndesired_position = [\"0.05 * (1 - cos(2 * pi * t / 10))\", \"0.02 * (1 - cos(2 * pi * t / 5))\", \"0\"]\ndesired_rpy = [\"0\", \"0\", \"0.1 * (1 - cos(2 * pi * t / 10))\"]",
+        )
+        .replace(
+            "robot = \"robot.urdf\"",
+            &format!("robot = {:?}", robot.display().to_string()),
+        );
+    let path = dir.join("flying.toml");
+    std::fs::write(&path, text).unwrap();
+    let s = run_scenario("flying_paper", &path);
+    let (joints, position, orientation) = tail_errors(&s);
+    // Measured: joints 5.3e-4 rad (left_joint1), base 1.5e-4 m and 3.0e-4 rad over the second half.
+    assert!(joints < 1e-3, "joint tail error {joints:.3e} rad");
+    assert!(
+        position < 4.5e-4,
+        "base position tail error {position:.3e} m"
+    );
+    assert!(
+        orientation < 9e-4,
+        "base attitude tail error {orientation:.3e} rad"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The quad-arm torso, free-flying: holding its pose while the four arms move, and following a small
+/// base motion.
+#[test]
+fn the_free_flying_quad_arm_torso_holds_and_follows_its_pose_while_the_arms_track() {
+    // Measured over the second half: holding, joints 8.2e-4 rad, base 4.7e-5 m and 1.1e-4 rad (its
+    // attitude never more than 2.3e-4 rad from the start); following, joints 9.3e-4 rad, base 6.4e-5 m
+    // and 1.7e-4 rad, the base turning by up to 0.219 rad (0.2 about z and 0.1 about x at once).
+    let hold = (
+        "flying_quad_hold",
+        "free_flying.toml",
+        [1.5e-4, 3.5e-4],
+        [0.0, 7e-4],
+    );
+    let motion = (
+        "flying_quad_motion",
+        "free_flying_motion.toml",
+        [2e-4, 5e-4],
+        [0.2, 0.23],
+    );
+    for (name, file, [position_limit, orientation_limit], turn) in [hold, motion] {
+        let s = run_scenario(name, &root().join("robots/quad_arm_torso").join(file));
+        let (joints, position, orientation) = tail_errors(&s);
+        assert!(joints < 1e-3, "{name}: joint tail error {joints:.3e} rad");
+        assert!(
+            position < position_limit,
+            "{name}: base position tail error {position:.3e} m"
+        );
+        assert!(
+            orientation < orientation_limit,
+            "{name}: base attitude tail error {orientation:.3e} rad"
+        );
+        let turned = number(&s["base"]["max_attitude_change_rad"]);
+        assert!(
+            (turn[0]..turn[1]).contains(&turned),
+            "{name}: the base turned by {turned:.3e} rad"
+        );
+    }
 }

@@ -59,6 +59,7 @@ pub fn run(args: &SimulateArgs) -> Result<(), CliError> {
         std::mem::take(&mut scenario.trajectories),
     )?;
     scenario.apply_rho_weights(&mut controller)?;
+    scenario.fly_base(&mut controller)?;
     for (joint, armature) in &scenario.armature_floors {
         eprintln!(
             "note: {}: joint '{joint}' moves no inertia at the initial configuration: given an armature of {armature:.3e} (plant and controller model)",
@@ -168,6 +169,13 @@ fn print_outcome(
             base.max_attitude_change,
             base.relative_drift()
         )?;
+        if let Some(t) = &base.tracking {
+            writeln!(
+                out,
+                "base pose error over the second half: {:.3e} m, {:.3e} rad",
+                t.max_position_error_tail, t.max_orientation_error_tail
+            )?;
+        }
     }
     // The verdict last: the one line a reader looks for.
     if let Some(s) = &summary.stability {

@@ -7,6 +7,7 @@ use nalgebra::{Rotation3, UnitQuaternion};
 use serde_json::{Value, json};
 use vdc_dynamics::floating::BaseState;
 use vdc_dynamics::simulation::BaseStatistics;
+use vdc_dynamics::trajectory::BasePoseTarget;
 
 use crate::report::plot::{Chart, PlotError, Series, write_figure};
 
@@ -30,36 +31,79 @@ pub fn push_row(row: &mut Vec<f64>, base: &BaseState) {
     row.extend(base.velocity.iter().copied());
 }
 
-/// Plot samples of the base: position and roll-pitch-yaw over time.
+/// Plot samples of the base: position and roll-pitch-yaw over time, and a free-flying base's desired
+/// ones.
 #[derive(Debug, Default)]
 pub struct BaseTrace {
     position: [Vec<f64>; 3],
     rpy: [Vec<f64>; 3],
+    desired_position: [Vec<f64>; 3],
+    desired_rpy: [Vec<f64>; 3],
+}
+
+/// Three solid series, each followed by its desired one dashed when given.
+fn series<'a>(
+    labels: [[&'a str; 3]; 2],
+    time: &'a [f64],
+    actual: &'a [Vec<f64>; 3],
+    desired: Option<&'a [Vec<f64>; 3]>,
+) -> Vec<Series<'a>> {
+    let mut list = Vec::with_capacity(6);
+    for k in 0..3 {
+        list.push(Series::solid(labels[0][k], time, &actual[k]));
+        if let Some(desired) = desired {
+            list.push(Series::dashed(labels[1][k], time, &desired[k]));
+        }
+    }
+    list
+}
+
+/// Position and fixed-axis roll-pitch-yaw of a pose.
+fn position_and_rpy(
+    translation: &nalgebra::Vector3<f64>,
+    rotation: &nalgebra::Matrix3<f64>,
+) -> [[f64; 3]; 2] {
+    let (r, pitch, y) = Rotation3::from_matrix_unchecked(*rotation).euler_angles();
+    [[translation.x, translation.y, translation.z], [r, pitch, y]]
 }
 
 impl BaseTrace {
-    /// Keeps one sample.
-    pub fn push(&mut self, base: &BaseState) {
-        let p = &base.pose.translation;
-        let (r, pitch, y) = Rotation3::from_matrix_unchecked(base.pose.rotation).euler_angles();
-        for (k, value) in [p.x, p.y, p.z].into_iter().enumerate() {
-            self.position[k].push(value);
+    /// Keeps one sample, with the desired pose of a free-flying base.
+    pub fn push(&mut self, base: &BaseState, desired: Option<&BasePoseTarget>) {
+        let [p, rpy] = position_and_rpy(&base.pose.translation, &base.pose.rotation);
+        for k in 0..3 {
+            self.position[k].push(p[k]);
+            self.rpy[k].push(rpy[k]);
         }
-        for (k, value) in [r, pitch, y].into_iter().enumerate() {
-            self.rpy[k].push(value);
+        if let Some(target) = desired {
+            let [p, rpy] = position_and_rpy(&target.position, &target.rotation);
+            for k in 0..3 {
+                self.desired_position[k].push(p[k]);
+                self.desired_rpy[k].push(rpy[k]);
+            }
         }
     }
 
-    /// `base_motion.svg`/`.png`: the base's position and attitude over time.
+    /// `base_motion.svg`/`.png`: the base's position and attitude over time (a free-flying base's desired
+    /// ones dashed).
     pub fn write(&self, dir: &Path, time: &[f64]) -> Result<(), PlotError> {
         let names = ["x", "y", "z"];
         let angles = ["roll", "pitch", "yaw"];
-        let position: Vec<Series<'_>> = (0..3)
-            .map(|k| Series::solid(names[k], time, &self.position[k]))
-            .collect();
-        let attitude: Vec<Series<'_>> = (0..3)
-            .map(|k| Series::solid(angles[k], time, &self.rpy[k]))
-            .collect();
+        let desired_names = ["x desired", "y desired", "z desired"];
+        let desired_angles = ["roll desired", "pitch desired", "yaw desired"];
+        let flying = self.desired_position[0].len() == time.len() && !time.is_empty();
+        let position = series(
+            [names, desired_names],
+            time,
+            &self.position,
+            flying.then_some(&self.desired_position),
+        );
+        let attitude = series(
+            [angles, desired_angles],
+            time,
+            &self.rpy,
+            flying.then_some(&self.desired_rpy),
+        );
         let charts = [
             Chart::new("base position in the world", "t [s]", "[m]", position),
             Chart::new(
@@ -75,7 +119,7 @@ impl BaseTrace {
 
 /// The `"base"` object of `summary.json`.
 pub fn base_json(mode: &str, stats: &BaseStatistics) -> Value {
-    json!({
+    let mut doc = json!({
         "mode": mode,
         "initial_pose": pose_vector(&stats.initial),
         "final_pose": pose_vector(&stats.last),
@@ -90,5 +134,23 @@ pub fn base_json(mode: &str, stats: &BaseStatistics) -> Value {
             "scale": {"linear": stats.linear_scale, "angular": stats.angular_scale},
             "relative_drift": stats.relative_drift(),
         },
-    })
+    });
+    // A free-flying base: how well it held or followed its desired pose.
+    if let Some(t) = &stats.tracking {
+        let entries = [
+            ("max_position_error_m", t.max_position_error),
+            ("max_orientation_error_rad", t.max_orientation_error),
+            ("max_position_error_tail_m", t.max_position_error_tail),
+            (
+                "max_orientation_error_tail_rad",
+                t.max_orientation_error_tail,
+            ),
+            ("rms_position_error_m", t.rms_position_error()),
+            ("rms_orientation_error_rad", t.rms_orientation_error()),
+        ];
+        for (key, value) in entries {
+            doc[key] = json!(value);
+        }
+    }
+    doc
 }

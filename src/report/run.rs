@@ -298,7 +298,7 @@ impl RunRecorder {
         }
         self.time.push(r.time);
         if let (Some(trace), Some(state)) = (self.base.as_mut(), &r.base) {
-            trace.push(state);
+            trace.push(state, r.controller.base_control().map(|c| &c.target));
         }
         let controller: &VdcController = r.controller;
         let layout = controller.layout();
