@@ -24,6 +24,7 @@
 //! | a body's dynamics `M d/dt V + C(ω) V + G = F*` and its linear parameterization `Y θ` (Zhu's 13 or the 10 physical parameters) | [`dynamics::rigid_body`], [`Parameterization`](prelude::Parameterization) |
 //! | joint (actuator) dynamics `I_m q̈ + f(q̇) = τ - τ_a` | [`Actuator`](prelude::Actuator), [`FrictionModel`](prelude::FrictionModel) |
 //! | the control law per subsystem: `q̇_r = q̇_d + λ(q_d - q)`, `F*_r = Y θ̂ + K(V_r - V)`, `τ = Y_a θ̂_a + k_a(q̇_r - q̇) + Sᵀ F_r` | [`VdcController`](prelude::VdcController), [`JointGains`](prelude::JointGains) (λ, k_a, K, ρ), [`ControllerSettings`](prelude::ControllerSettings) |
+//! | the Cartesian required velocity: a frame's required twist `w = V_d + Λ e` (pose error on SO(3)) mapped to `q̇_r` by the chain's Jacobian, `q̈_r` its exact derivative | [`Task`](prelude::Task), [`TaskSettings`](prelude::TaskSettings), [`VdcController::add_task`](prelude::VdcController::add_task); trajectories [`TaskTrajectory`](prelude::TaskTrajectory), [`PoseTrajectory`](prelude::PoseTrajectory), [`ClosureTask`](prelude::ClosureTask) |
 //! | adaptation by the P-function within bounds | [`BoundRule`](prelude::BoundRule), [`dynamics::adaptation::ProjectedEstimates`] |
 //! | **virtual power flow** `p = (V_r - V)ᵀ(F_r - F)` at every cut, accompanying functions, their sum `ν_total` | [`dynamics::power::StabilityMonitor`], [`StabilityReport`](prelude::StabilityReport) |
 //! | the real robot | [`Plant`](prelude::Plant) (true dynamics, RK4 under a zero-order hold), [`simulate`](prelude::simulate) |
@@ -112,9 +113,11 @@ pub mod prelude {
     pub use vdc_dynamics::gains::{GainRule, LoopCheck, check_velocity_loop, velocity_loop_rate};
     pub use vdc_dynamics::robot::EARTH_GRAVITY;
     pub use vdc_dynamics::simulation::JointStatistics;
+    pub use vdc_dynamics::task_space::{Task, TaskSettings, TaskStatus};
     pub use vdc_dynamics::trajectory::{
-        ClosureTrajectory, ConstantTrajectory, DesiredState, ExpressionTrajectory, JointTrajectory,
-        SampledTrajectory, TrajectoryError,
+        ClosureTask, ClosureTrajectory, ConstantTrajectory, DesiredState, ExpressionTrajectory,
+        JointTrajectory, PoseTrajectory, SampledTrajectory, TaskState, TaskTrajectory,
+        TrajectoryError,
     };
     pub use vdc_dynamics::{
         Actuator, BoundRule, ControllerSettings, DynamicsError, DynamicsWorkspace, ExternalLoad,

@@ -1,10 +1,12 @@
 //! Scenario files: a TOML description of one closed-loop experiment — robot, timing, gravity, controller
-//! gains, adaptation, actuators, and per joint the desired trajectory and overrides.
+//! gains, adaptation, actuators, per joint the desired trajectory and overrides, and frames that follow
+//! poses in space (`[tasks.NAME]`).
 //!
 //! Paths are resolved from the scenario file's folder. Unknown keys, unknown joint names, bad expressions
 //! and impossible values are errors that name the file and the key.
 
 mod base;
+mod tasks;
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -158,6 +160,8 @@ struct ScenarioFile {
     #[serde(default)]
     loads: Vec<LoadSection>,
     base: Option<base::BaseSection>,
+    #[serde(default)]
+    tasks: BTreeMap<String, tasks::TaskSection>,
 }
 
 /// A payload held between two times (`[[loads]]`).
@@ -211,6 +215,9 @@ pub struct Scenario {
     pub base: BaseSettings,
     /// A free-flying base's gains: the gain rule's for the root link, with `[base]`'s overrides.
     pub base_gains: Option<vdc_dynamics::controller::BaseGains>,
+    /// Frames following poses in space (`[tasks.NAME]`), in name order; their joints' trajectories are
+    /// not used. Added to the controller with [`vdc_dynamics::VdcController::add_task`] at `initial_q`.
+    pub tasks: Vec<vdc_dynamics::Task>,
 }
 
 impl Scenario {
@@ -523,6 +530,19 @@ fn build(raw: ScenarioFile, path: &Path, base: &Path) -> Result<Scenario, Scenar
         )?),
         None => None,
     };
+    let tasks = tasks::build_tasks(
+        &check,
+        &raw.tasks,
+        &raw.joints,
+        plant.model(),
+        choices.rule.lambda,
+    )?;
+    if base.is_floating() && !tasks.is_empty() {
+        return Err(check.error(
+            "tasks",
+            "tasks in space need a base welded to the world (base.mode = \"fixed\")",
+        ));
+    }
     let name = raw.name.unwrap_or_else(|| {
         path.file_stem()
             .map(|s| s.to_string_lossy().into_owned())
@@ -546,6 +566,7 @@ fn build(raw: ScenarioFile, path: &Path, base: &Path) -> Result<Scenario, Scenar
         payloads,
         base,
         base_gains,
+        tasks,
     })
 }
 

@@ -431,3 +431,38 @@ fn a_free_flying_simulator_period_allocates_nothing() {
     });
     assert_eq!(count, 0, "a free-flying simulator period allocated");
 }
+
+#[test]
+fn a_simulator_period_with_tasks_in_space_allocates_nothing() {
+    // Two hands of the four-arm robot following poses (a 6-D circle and a held pose): Jacobians, their
+    // derivatives, the damping's eigenvalues and the solves every period, certificate on.
+    let mut scenario =
+        Scenario::load(&root().join("robots/quad_arm_torso/task_circle.toml")).unwrap();
+    let mut controller = VdcController::new(
+        scenario.controller_robot(),
+        scenario.controller.clone(),
+        std::mem::take(&mut scenario.trajectories),
+    )
+    .unwrap();
+    for task in std::mem::take(&mut scenario.tasks) {
+        controller.add_task(task, &scenario.initial_q).unwrap();
+    }
+    assert_eq!(controller.tasks().len(), 2);
+    let mut plant = Plant::new(
+        scenario.plant.clone(),
+        &scenario.initial_q,
+        &scenario.initial_qd,
+    )
+    .unwrap();
+    let mut simulator = Simulator::new(&mut plant, &mut controller, &scenario.simulation).unwrap();
+    let mut observer = |_: &vdc::dynamics::StepRecord<'_>| {};
+    for _ in 0..3 {
+        assert!(simulator.step_period(&mut observer).unwrap());
+    }
+    let count = allocations(|| {
+        for _ in 0..20 {
+            assert!(simulator.step_period(&mut observer).unwrap());
+        }
+    });
+    assert_eq!(count, 0, "a simulator period with tasks allocated");
+}

@@ -60,6 +60,9 @@ pub fn run(args: &SimulateArgs) -> Result<(), CliError> {
     )?;
     scenario.apply_rho_weights(&mut controller)?;
     scenario.fly_base(&mut controller)?;
+    for task in std::mem::take(&mut scenario.tasks) {
+        controller.add_task(task, &scenario.initial_q)?;
+    }
     for (joint, armature) in &scenario.armature_floors {
         eprintln!(
             "note: {}: joint '{joint}' moves no inertia at the initial configuration: given an armature of {armature:.3e} (plant and controller model)",
@@ -202,7 +205,13 @@ fn record_run(
     controller: &mut VdcController,
 ) -> Result<(SimulationSummary, Vec<String>, f64), CliError> {
     let periods = scenario.simulation.periods();
-    let mut recorder = RunRecorder::with_base(dir, model, periods, scenario.base.is_floating())?;
+    let tasks = controller
+        .tasks()
+        .iter()
+        .map(|t| t.name().to_string())
+        .collect();
+    let mut recorder =
+        RunRecorder::for_run(dir, model, periods, scenario.base.is_floating(), tasks)?;
     if args.no_plots {
         recorder = recorder.without_figures();
     }
@@ -258,6 +267,9 @@ fn record_run(
     );
     if let Some(base) = &summary.base {
         doc["base"] = crate::report::base::base_json(scenario.base.mode.name(), base);
+    }
+    if let Some(tasks) = recorder.tasks_json() {
+        doc["tasks"] = tasks;
     }
     let summary_path = dir.join("summary.json");
     let text = serde_json::to_string_pretty(&doc).map_err(|e| CliError::Output {

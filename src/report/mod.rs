@@ -6,5 +6,6 @@ mod error;
 pub mod folder;
 pub mod plot;
 pub mod run;
+pub mod tasks;
 
 pub use error::ReportError;

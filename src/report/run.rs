@@ -14,6 +14,7 @@ use vdc_graph::{Decomposition, JointKind, Model, Transform};
 use crate::report::ReportError;
 use crate::report::base::{self, BaseTrace};
 use crate::report::plot::{Chart, FigureOptions, Series, write_figure, write_figure_with};
+use crate::report::tasks::{self, TaskTrace};
 
 /// Most samples kept per series for the figures (the CSV keeps every control step).
 const MAX_PLOT_SAMPLES: usize = 20_000;
@@ -155,6 +156,8 @@ pub struct RunRecorder {
     desired_q: Vec<f64>,
     /// `Some` for a floating base: its plot samples (its CSV columns follow the joints').
     base: Option<BaseTrace>,
+    /// The tasks in space (their CSV columns come last).
+    tasks: TaskTrace,
 }
 
 fn units(kind: JointKind) -> (&'static str, &'static str, &'static str) {
@@ -229,6 +232,19 @@ impl RunRecorder {
         periods: usize,
         floating_base: bool,
     ) -> Result<RunRecorder, ReportError> {
+        RunRecorder::for_run(out_dir, model, periods, floating_base, Vec::new())
+    }
+
+    /// Like [`RunRecorder::with_base`]; the CSV also gains, per task in `task_names` (the controller's, in its
+    /// order), the desired and actual position of the task's frame ([`tasks::csv_header`]), and
+    /// [`RunRecorder::tasks_json`] their statistics.
+    pub fn for_run(
+        out_dir: &Path,
+        model: &Model,
+        periods: usize,
+        floating_base: bool,
+        task_names: Vec<String>,
+    ) -> Result<RunRecorder, ReportError> {
         let failed = |path: &Path| {
             let path = path.display().to_string();
             move |source| ReportError::Output { path, source }
@@ -248,6 +264,8 @@ impl RunRecorder {
         if floating_base {
             header.push_str(base::CSV_HEADER);
         }
+        header.push_str(&tasks::csv_header(&task_names));
+        let task_columns = tasks::CSV_COLUMNS * task_names.len();
         writeln!(csv, "{header}").map_err(failed(&csv_path))?;
         let n = model.dof();
         let base_columns = if floating_base { base::CSV_COLUMNS } else { 0 };
@@ -257,7 +275,7 @@ impl RunRecorder {
             out_dir: out_dir.to_path_buf(),
             model: model.clone(),
             groups,
-            csv: CsvWriter::start(csv, 1 + 5 * n + base_columns),
+            csv: CsvWriter::start(csv, 1 + 5 * n + base_columns + task_columns),
             stride: plot_stride(periods + 1, n, arms),
             figures: true,
             time: Vec::new(),
@@ -272,7 +290,13 @@ impl RunRecorder {
             world: vec![Transform::identity(); nb],
             desired_q: vec![0.0; n],
             base: floating_base.then(BaseTrace::default),
+            tasks: TaskTrace::new(task_names, periods),
         })
+    }
+
+    /// The `"tasks"` object of `summary.json` (`None` for a run without tasks).
+    pub fn tasks_json(&self) -> Option<serde_json::Value> {
+        (!self.tasks.names().is_empty()).then(|| self.tasks.json())
     }
 
     /// Keeps only the CSV: no plot samples are collected (for a run without figures).
@@ -292,6 +316,7 @@ impl RunRecorder {
         if let (Some(state), true) = (&r.base, self.base.is_some()) {
             base::push_row(row, state);
         }
+        self.tasks.record(r.step, r.controller, row);
         self.csv.end_row()?;
         if !self.figures || !r.step.is_multiple_of(self.stride) {
             return Ok(());

@@ -1,7 +1,8 @@
 //! The VDC controller for any tree (theory note §2.3, §3, §6; paper eqs. 13–27).
 //!
 //! Per control step, from the measured `(t, q, q̇)` only:
-//! 1. required joint rates `q̇_r = q̇_d + λ(q_d - q)`, `q̈_r = q̈_d + λ(q̇_d - q̇)`;
+//! 1. required joint rates `q̇_r = q̇_d + λ(q_d - q)`, `q̈_r = q̈_d + λ(q̇_d - q̇)`; the joints of a task in
+//!    space get theirs from the frame's required twist instead ([`crate::task_space`]);
 //! 2. forward pass: measured `V`, required `V_r` and `d/dt V_r` at every body frame (analytic recursion);
 //! 3. each body: `F*_r = Y θ̂ + K(V_r - V)` and `s = Yᵀ(V_r - V)`;
 //! 4. backward pass: required cut forces `F_r`, joint share `τ_ar = Sᵀ F_r`;
@@ -33,6 +34,7 @@ use crate::parameters::ParameterLayout;
 pub use crate::parameters::Parameterization;
 use crate::rigid_body::{physical_force_and_signal, zhu_force_and_signal};
 use crate::robot::Robot;
+use crate::task_space::{JointOutputs, Task, TaskSpace};
 use crate::trajectory::{DesiredState, JointTrajectory};
 
 /// Gains and options of one joint and of the body it drives.
@@ -149,6 +151,8 @@ pub struct VdcController {
     base_motion: Option<BaseMotion>,
     /// A free-flying base's desired pose, gains, estimates and last command (`None`: not controlled).
     free_flying: Option<Box<FreeFlyingBase>>,
+    /// Frames following poses in space, and the joints they drive.
+    tasks: TaskSpace,
 }
 
 /// What the controller measures of a floating base before a step.
@@ -193,7 +197,9 @@ impl VdcController {
             placements: vec![Transform::identity(); nb],
         };
         let known_wrenches = ExternalWrenches::new(robot.model());
+        let tasks = TaskSpace::new(robot.model());
         Ok(VdcController {
+            tasks,
             robot,
             s: vec![0.0; total],
             parameters,
@@ -419,6 +425,20 @@ impl VdcController {
             snap.qd_r[j] = d.velocity + lambda * (d.position - q[j]);
             snap.qdd_r[j] = d.acceleration + lambda * (d.velocity - qd[j]);
         }
+        // Task-driven joints: q̇_r and its exact derivative from each frame's required twist.
+        if !self.tasks.tasks.is_empty() && self.base_motion.is_some() {
+            return Err(DynamicsError::InvalidParameter {
+                what: "tasks".to_string(),
+                message: "tasks in space need a base welded to the world".to_string(),
+            });
+        }
+        let outputs = JointOutputs {
+            q,
+            qd_r: &mut snap.qd_r,
+            qdd_r: &mut snap.qdd_r,
+            desired: &mut snap.desired,
+        };
+        self.tasks.step(model, t, qd, outputs)?;
         // Known external wrenches (a measured contact force, a payload the controller is told about): the
         // environment is a driven subsystem at a cut of the body, and the driven cut of the body has to
         // supply that much less — they enter between the two passes.
@@ -518,6 +538,57 @@ impl VdcController {
             });
         }
         Ok(())
+    }
+}
+
+/// Frames that follow poses in space.
+impl VdcController {
+    /// Adds a task: from now on the joints of the chain from the root to the task's frame take their
+    /// required motion from the frame's required twist ([`crate::task_space`]), and their joint
+    /// trajectories are not used. `q0` (model order) is the configuration the run starts from, where a
+    /// relative trajectory is anchored and which the posture term rests at. A joint may belong to one
+    /// task only; a floating base is refused at the first step.
+    ///
+    /// ```
+    /// use vdc_dynamics::task_space::{Task, TaskSettings};
+    /// use vdc_dynamics::trajectory::{ConstantTrajectory, JointTrajectory, PoseTrajectory};
+    /// use vdc_dynamics::{ControllerSettings, JointGains, Robot, VdcController};
+    /// use vdc_graph::{Inertial, JointSpec, RobotBuilder};
+    ///
+    /// let rod = Inertial::solid_box(1.0, [0.25, 0.0, 0.0], [0.5, 0.05, 0.05]);
+    /// let model = RobotBuilder::new("planar")
+    ///     .link("base")
+    ///     .body("upper", rod)
+    ///     .body("fore", rod)
+    ///     .revolute("shoulder", "base", "upper", JointSpec::new())
+    ///     .revolute("elbow", "upper", "fore", JointSpec::new().xyz([0.5, 0.0, 0.0]))
+    ///     .frame("tool", "fore", JointSpec::new().xyz([0.5, 0.0, 0.0]))
+    ///     .build()?;
+    /// let robot = Robot::new(model);
+    /// let hold: Vec<Box<dyn JointTrajectory>> =
+    ///     vec![Box::new(ConstantTrajectory(0.0)), Box::new(ConstantTrajectory(0.0))];
+    /// let settings = ControllerSettings::uniform(2, JointGains::default());
+    /// let mut controller = VdcController::new(robot.clone(), settings, hold)?;
+    /// // The tool's position only (two joints, two useful rows), 0.1 m along y from where it starts.
+    /// let up = PoseTrajectory::from_formulas(["0", "0.1", "0"], None)?.relative(true);
+    /// let task_settings = TaskSettings { orientation: false, ..TaskSettings::default() };
+    /// let q0 = [0.3, 0.6];
+    /// let task = Task::new(robot.model(), "tool", "tool", Box::new(up), task_settings)?;
+    /// controller.add_task(task, &q0)?;
+    /// let mut tau = [0.0; 2];
+    /// controller.step(0.0, &q0, &[0.0; 2], &mut tau)?;
+    /// let status = controller.tasks()[0].status();
+    /// assert!((status.position_error.y - 0.1).abs() < 1e-12);
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    pub fn add_task(&mut self, task: Task, q0: &[f64]) -> Result<(), DynamicsError> {
+        check_joint_values(&self.robot, "q0", q0)?;
+        self.tasks.add(self.robot.model(), task, q0)
+    }
+
+    /// The tasks, in the order they were added.
+    pub fn tasks(&self) -> &[Task] {
+        &self.tasks.tasks
     }
 }
 

@@ -26,6 +26,7 @@ pub mod power;
 pub mod rigid_body;
 pub mod robot;
 pub mod simulation;
+pub mod task_space;
 pub mod trajectory;
 
 pub use actuator::{Actuator, FrictionModel};
@@ -44,4 +45,5 @@ pub use plant::{Payload, Plant};
 pub use power::{ParameterOutside, PlantTruth, StabilityMonitor, StabilityReport};
 pub use robot::Robot;
 pub use simulation::{SimulationSettings, SimulationSummary, Simulator, StepRecord, simulate};
-pub use trajectory::{DesiredState, JointTrajectory};
+pub use task_space::{Task, TaskSettings, TaskStatus};
+pub use trajectory::{DesiredState, JointTrajectory, TaskState, TaskTrajectory};

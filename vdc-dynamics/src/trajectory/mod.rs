@@ -20,6 +20,10 @@
 //! [`JointTrajectory::evaluate`] never allocates, so trajectories can be evaluated
 //! inside an allocation-free control loop.
 //!
+//! A frame in space (an end effector) follows a [`TaskTrajectory`]: its desired pose, twist and
+//! acceleration in world coordinates, from a Rust function ([`ClosureTask`]) or coordinate by coordinate
+//! from joint-like trajectories of its position and roll, pitch, yaw ([`PoseTrajectory`]).
+//!
 //! ```
 //! use vdc_dynamics::trajectory::{ExpressionTrajectory, JointTrajectory};
 //!
@@ -37,12 +41,14 @@ mod closure;
 mod expression;
 mod formula;
 mod spline;
+mod task;
 
 pub use base_pose::{BasePoseTarget, BaseTrajectory, RpyPoseTrajectory};
 pub use closure::ClosureTrajectory;
 pub use expression::ExpressionTrajectory;
 pub use formula::NESTING_LIMIT;
 pub use spline::SampledTrajectory;
+pub use task::{ClosureTask, PoseTrajectory, TaskState, TaskTrajectory};
 
 /// Desired position of one joint at one instant, with its first two time derivatives.
 ///

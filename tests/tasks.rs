@@ -1,0 +1,314 @@
+//! Tasks in space (`[tasks.NAME]`) end to end on the four-arm robot: a hand draws a 6-D circle while
+//! another holds its pose (adaptive from half the parameters, gravity on, 1 kHz) and the certificate
+//! holds; an arm driven out through its stretched, singular configuration and back stays finite, keeps
+//! its joint rates bounded and recovers; bad task tables are errors naming the key and its line.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use serde_json::Value;
+use vdc::dynamics::task_space::{Task, TaskSettings};
+use vdc::dynamics::trajectory::{ClosureTask, TaskState};
+use vdc::dynamics::{Plant, VdcController, simulate};
+use vdc::graph::KinematicsWorkspace;
+use vdc::scenario::Scenario;
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn circle_scenario() -> PathBuf {
+    root().join("robots/quad_arm_torso/task_circle.toml")
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("vdc-tasks-test-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// Column `name` of a CSV table.
+fn column(header: &[&str], rows: &[Vec<f64>], name: &str) -> Vec<f64> {
+    let k = header
+        .iter()
+        .position(|h| h.starts_with(&format!("{name} ")))
+        .unwrap_or_else(|| panic!("no column {name}"));
+    rows.iter().map(|r| r[k]).collect()
+}
+
+#[test]
+fn a_hand_draws_a_circle_while_another_holds_its_pose() {
+    let out = scratch("circle");
+    let run = Command::new(env!("CARGO_BIN_EXE_vdc"))
+        .args(["simulate", circle_scenario().to_str().unwrap(), "--out"])
+        .arg(&out)
+        .arg("--no-plots")
+        .output()
+        .unwrap();
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let summary: Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(
+        summary["stability"]["holds"], true,
+        "{}",
+        summary["stability"]
+    );
+    let tasks = summary["tasks"].as_object().unwrap();
+    assert_eq!(tasks.len(), 2);
+    for (name, s) in tasks {
+        let position = s["max_position_error_tail_m"].as_f64().unwrap();
+        let orientation = s["max_orientation_error_tail_rad"].as_f64().unwrap();
+        let manipulability = s["min_manipulability"].as_f64().unwrap();
+        eprintln!(
+            "{name}: tail {position:e} m, {orientation:e} rad, manipulability {manipulability}"
+        );
+        // The targets: below 1 mm and 1 mrad in the tail (the run's second half). Measured: arm1
+        // 3.7e-4 m and 6.1e-4 rad, arm2 1.2e-7 m and 1.8e-7 rad.
+        assert!(position < 1e-3 && orientation < 1e-3, "{name}: {s}");
+        assert!(manipulability > 0.0);
+    }
+    // The CSV's desired path is the scenario's circle about the hand's start, and its errors are the
+    // summary's.
+    let csv = std::fs::read_to_string(out.join("trajectory.csv")).unwrap();
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+        .collect();
+    let time = column(&header, &rows, "t");
+    let (x_d, y_d, z_d) = (
+        column(&header, &rows, "arm1.x_d"),
+        column(&header, &rows, "arm1.y_d"),
+        column(&header, &rows, "arm1.z_d"),
+    );
+    let (x, y, z) = (
+        column(&header, &rows, "arm1.x"),
+        column(&header, &rows, "arm1.y"),
+        column(&header, &rows, "arm1.z"),
+    );
+    let mut squares = 0.0;
+    for k in 0..rows.len() {
+        let t = time[k];
+        let phi = 2.0 * std::f64::consts::PI / 5.0 * (t - 0.5 * (1.0 - (-2.0 * t).exp()));
+        assert!(
+            (x_d[k] - x_d[0] - 0.08 * (phi.cos() - 1.0)).abs() < 1e-12,
+            "t = {t}"
+        );
+        assert!(
+            (y_d[k] - y_d[0] - 0.08 * phi.sin()).abs() < 1e-12,
+            "t = {t}"
+        );
+        assert!((z_d[k] - z_d[0]).abs() < 1e-12, "t = {t}");
+        squares += (x_d[k] - x[k]).powi(2) + (y_d[k] - y[k]).powi(2) + (z_d[k] - z[k]).powi(2);
+    }
+    // The start is where the hand is.
+    assert!((x_d[0] - x[0]).abs() < 1e-12 && (z_d[0] - z[0]).abs() < 1e-12);
+    let rms = (squares / rows.len() as f64).sqrt();
+    let reported = tasks["arm1"]["rms_position_error_m"].as_f64().unwrap();
+    assert!(
+        (rms - reported).abs() <= 1e-9 * reported.max(1e-12),
+        "{rms} vs {reported}"
+    );
+    let _ = std::fs::remove_dir_all(&out);
+}
+
+/// `s(t) = 0.5 A (1 − cos(π t / T))` out and back over `2T`, then 0: the distance along the arm.
+fn out_and_back(t: f64, amplitude: f64, half: f64) -> [f64; 3] {
+    if t >= 2.0 * half {
+        return [0.0; 3];
+    }
+    let w = std::f64::consts::PI / half;
+    let (s, c) = (w * t).sin_cos();
+    [
+        0.5 * amplitude * (1.0 - c),
+        0.5 * amplitude * w * s,
+        0.5 * amplitude * w * w * c,
+    ]
+}
+
+/// What a run of arm 1's hand driven `amplitude` metres out along the line from its shoulder and back
+/// showed: the largest joint rate of the arm, the smallest manipulability, the largest damping, the
+/// largest pose error (m + rad) while out, and after 2 s back.
+#[derive(Debug)]
+struct Stretch {
+    max_rate: f64,
+    min_manipulability: f64,
+    max_damping: f64,
+    error_out: f64,
+    error_recovered: f64,
+}
+
+fn stretch(amplitude: f64, settings: TaskSettings) -> Stretch {
+    let mut scenario = Scenario::load(&circle_scenario()).unwrap();
+    scenario.simulation.duration = 12.0;
+    let model = scenario.plant.model().clone();
+    let mut ws = KinematicsWorkspace::new(&model);
+    let start = ws
+        .frame_placement(&model, &scenario.initial_q, "arm1_tool")
+        .unwrap();
+    let shoulder = ws
+        .frame_placement(&model, &scenario.initial_q, "arm1_link2")
+        .unwrap();
+    // Out along the line from the shoulder to the hand, orientation held, back by t = 8 s, then 4 s to
+    // recover.
+    let along = (start.translation - shoulder.translation).normalize();
+    let pose = ClosureTask::new(move |t: f64| {
+        let [s, v, a] = out_and_back(t, amplitude, 4.0);
+        TaskState {
+            position: start.translation + along * s,
+            velocity: along * v,
+            acceleration: along * a,
+            ..TaskState::at_rest(&start)
+        }
+    });
+    let mut controller = VdcController::new(
+        scenario.controller_robot(),
+        scenario.controller.clone(),
+        std::mem::take(&mut scenario.trajectories),
+    )
+    .unwrap();
+    let task = Task::new(&model, "arm1", "arm1_tool", Box::new(pose), settings).unwrap();
+    controller.add_task(task, &scenario.initial_q).unwrap();
+    let mut plant = Plant::new(
+        scenario.plant.clone(),
+        &scenario.initial_q,
+        &scenario.initial_qd,
+    )
+    .unwrap();
+    let arm: Vec<usize> = controller.tasks()[0].joints().to_vec();
+    let mut m = Stretch {
+        max_rate: 0.0,
+        min_manipulability: f64::INFINITY,
+        max_damping: 0.0,
+        error_out: 0.0,
+        error_recovered: 0.0,
+    };
+    let summary = simulate(
+        &mut plant,
+        &mut controller,
+        &scenario.simulation,
+        &mut |r| {
+            let status = r.controller.tasks()[0].status();
+            for &j in &arm {
+                assert!(r.qd[j].is_finite() && r.controller.snapshot().qdd_r[j].is_finite());
+                m.max_rate = m.max_rate.max(r.qd[j].abs());
+            }
+            m.min_manipulability = m.min_manipulability.min(status.manipulability);
+            m.max_damping = m.max_damping.max(status.damping);
+            let error = status.position_error.norm() + status.orientation_error.norm();
+            if r.time < 8.0 {
+                m.error_out = m.error_out.max(error);
+            } else if r.time >= 10.0 {
+                m.error_recovered = m.error_recovered.max(error);
+            }
+        },
+    )
+    .unwrap();
+    assert_eq!(summary.steps, 12_001);
+    eprintln!("{amplitude} m out, {settings:?}: {m:?}");
+    m
+}
+
+#[test]
+fn an_arm_driven_through_its_stretched_singularity_stays_bounded_and_recovers() {
+    // 0.3 m out: past the arm's reach, so the hand stops with the arm stretched straight (the elbow's
+    // singular configuration) while the target moves on, and comes back.
+    let m = stretch(0.3, TaskSettings::default());
+    // It reached the singular configuration: the damping came on (up to its 0.04), the manipulability
+    // fell from 0.011 to 5.4e-4, and the target out of reach left 0.15 m of error. Measured so.
+    assert!(m.max_damping > 0.02 && m.min_manipulability < 2e-3, "{m:?}");
+    assert!(m.error_out > 5e-2, "{m:?}");
+    // Bounded joint rates: measured 5.3 rad/s (above the URDF velocity limits of 2.2–3 rad/s, which
+    // the simulator does not enforce; the damping bounds the rates along the lost direction by
+    // |w| / (2 μ_max)); tolerance 16 rad/s.
+    assert!(m.max_rate < 16.0, "{m:?}");
+    // Recovered: 2 s after the target is back in reach. Measured 1.0e-4 (m + rad); tolerance 3e-4.
+    assert!(m.error_recovered < 3e-4, "{m:?}");
+}
+
+/// A copy of the circle scenario with `edit` applied to its text, in a folder of its own (the robot's path
+/// resolved from the original folder).
+fn parse_edited(edit: impl Fn(&str) -> String) -> String {
+    let text = std::fs::read_to_string(circle_scenario()).unwrap();
+    let text = edit(&text).replace(
+        "robot = \"robot.urdf\"",
+        &format!(
+            "robot = {:?}",
+            root()
+                .join("robots/quad_arm_torso/robot.urdf")
+                .display()
+                .to_string()
+        ),
+    );
+    Scenario::parse(&text, Path::new("edited.toml"))
+        .map(|_| "parsed".to_string())
+        .unwrap_or_else(|e| e.to_string())
+}
+
+#[test]
+fn bad_task_tables_name_the_key_and_its_line() {
+    let desired = parse_edited(|t| {
+        t.replace(
+            "[joints.arm1_joint4]\ninitial = -1.2",
+            "[joints.arm1_joint4]\ninitial = -1.2\ndesired = \"0.1*t\"",
+        )
+    });
+    assert!(
+        desired.contains(
+            "joints.arm1_joint4.desired: joint 'arm1_joint4' is driven by task 'arm1' (tasks.arm1)"
+        ),
+        "{desired}"
+    );
+    assert!(desired.starts_with("edited.toml: line "), "{desired}");
+    let no_arm = parse_edited(|t| t.replace("[tasks.arm2]", "[tasks.arm9]"));
+    assert!(
+        no_arm.contains("tasks.arm9: no frame given and robot 'quad_arm_torso' has no arm named 'arm9' (its arms: arm1, arm2, arm3, arm4)"),
+        "{no_arm}"
+    );
+    let bad_frame = parse_edited(|t| t.replace("[tasks.arm2]", "[tasks.arm2]\nframe = \"hand\""));
+    assert!(
+        bad_frame.contains("tasks.arm2.frame: robot 'quad_arm_torso': no link named 'hand'"),
+        "{bad_frame}"
+    );
+    let shared =
+        parse_edited(|t| t.replace("[tasks.arm2]", "[tasks.arm2]\nframe = \"arm1_link4\""));
+    assert!(
+        shared.contains("joint 'arm1_joint1' is driven by task 'arm1' too"),
+        "{shared}"
+    );
+    let two = parse_edited(|t| t.replace("    \"0\",\n]\nrpy", "]\nrpy"));
+    assert!(
+        two.contains("tasks.arm1.position: needs 3 formulas in t, got 2"),
+        "{two}"
+    );
+    let formula = parse_edited(|t| {
+        t.replace(
+            "[tasks.arm2]",
+            "[tasks.arm2]\nposition = [\"0\", \"sin(\", \"0\"]",
+        )
+    });
+    assert!(
+        formula.contains("tasks.arm2.position: entry 2: syntax error"),
+        "{formula}"
+    );
+    let unknown = parse_edited(|t| t.replace("[tasks.arm2]", "[tasks.arm2]\nspeed = 1"));
+    assert!(unknown.contains("unknown field `speed`"), "{unknown}");
+    let lambda = parse_edited(|t| t.replace("[tasks.arm2]", "[tasks.arm2]\nlambda = -1"));
+    assert!(lambda.contains("tasks.arm2.lambda"), "{lambda}");
+    let rpy = parse_edited(|t| {
+        t.replace(
+            "[tasks.arm2]",
+            "[tasks.arm2]\norientation = false\nrpy = [\"0\", \"0\", \"0\"]",
+        )
+    });
+    assert!(
+        rpy.contains("tasks.arm2.rpy: a position-only task"),
+        "{rpy}"
+    );
+    assert_eq!(parse_edited(|t| t.to_string()), "parsed");
+}
