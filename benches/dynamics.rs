@@ -1,4 +1,4 @@
-//! Criterion benchmarks of the real-time operations (`vdc bench`'s five) on the paper's robot, a 7-joint
+//! Criterion benchmarks of the real-time operations (`vdc bench`'s six) on the paper's robot, a 7-joint
 //! arm, a humanoid, and synthetic chains of 3…240 joints and trees of 2×3…16×15.
 //!
 //! `cargo bench --bench dynamics` runs them all; `cargo bench --bench dynamics -- chain` only the chains.

@@ -44,7 +44,7 @@ fn main() {
     }
 
     // medians[kind][op] = (joints, ns) per robot.
-    let mut medians: Vec<Vec<Vec<(f64, f64)>>> = vec![vec![Vec::new(); 5]; 2];
+    let mut medians: Vec<Vec<Vec<(f64, f64)>>> = vec![vec![Vec::new(); Operation::ALL.len()]; 2];
     println!(
         "{:<14}{:>7}  {:<24}{:>12}{:>14}",
         "robot", "joints", "operation", "median ns", "ns per joint"

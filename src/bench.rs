@@ -8,6 +8,8 @@
 //!
 //! - `inverse_dynamics`: joint efforts from `(q, q̇, q̈)`, gravity on;
 //! - `forward_dynamics`: joint accelerations from `(q, q̇, τ)`, gravity on, rotor inertia 0.5 on every joint;
+//! - `forward_dynamics_floating`: the same on a free-floating base (a random base pose and twist per state,
+//!   no base wrench, no rotor inertia on the base): joint and base accelerations;
 //! - `control_step_adaptive`: one VDC control step with Zhu's 13 parameters per body and the P-function
 //!   update, desired trajectories given as formulas;
 //! - `control_step_fixed`: the same step with the estimates frozen (non-adaptive VDC);
@@ -20,11 +22,13 @@
 use std::hint::black_box;
 use std::time::{Duration, Instant};
 
+use vdc_dynamics::floating::{BaseState, FloatingWorkspace, floating_forward_dynamics};
 use vdc_dynamics::trajectory::{DesiredState, ExpressionTrajectory};
 use vdc_dynamics::{
     Actuator, ControllerSettings, DynamicsError, DynamicsWorkspace, JointTrajectory, Plant, Robot,
     SimulationSettings, VdcController, forward_dynamics, inverse_dynamics,
 };
+use vdc_graph::spatial::{SpatialVector, Transform};
 use vdc_graph::{JointKind, Model, SplitMix64};
 
 /// The operations `vdc bench` times, in report order.
@@ -34,6 +38,8 @@ pub enum Operation {
     InverseDynamics,
     /// Forward dynamics with gravity and rotor inertia 0.5.
     ForwardDynamics,
+    /// The same on a free-floating base.
+    ForwardDynamicsFloating,
     /// Adaptive control step (Zhu's 13 parameters, P-function update).
     ControlStepAdaptive,
     /// Non-adaptive control step.
@@ -44,9 +50,10 @@ pub enum Operation {
 
 impl Operation {
     /// Every operation, in report order.
-    pub const ALL: [Operation; 5] = [
+    pub const ALL: [Operation; 6] = [
         Operation::InverseDynamics,
         Operation::ForwardDynamics,
+        Operation::ForwardDynamicsFloating,
         Operation::ControlStepAdaptive,
         Operation::ControlStepFixed,
         Operation::SimPeriod,
@@ -57,6 +64,7 @@ impl Operation {
         match self {
             Operation::InverseDynamics => "inverse_dynamics",
             Operation::ForwardDynamics => "forward_dynamics",
+            Operation::ForwardDynamicsFloating => "forward_dynamics_floating",
             Operation::ControlStepAdaptive => "control_step_adaptive",
             Operation::ControlStepFixed => "control_step_fixed",
             Operation::SimPeriod => "sim_period",
@@ -119,6 +127,27 @@ pub fn random_states(model: &Model, count: usize, seed: u64) -> Vec<State> {
         .collect()
 }
 
+/// Random floating-base states: the base anywhere within 1 m of the origin, turned by a random rotation
+/// vector of up to π, with a twist of linear and angular entries in `[-1, 1]`. Drawn from their own
+/// generator (`seed` mixed), so that the joint states stay those of [`random_states`].
+pub fn random_bases(count: usize, seed: u64) -> Vec<BaseState> {
+    let mut rng = SplitMix64::new(seed ^ 0x9E37_79B9_7F4A_7C15);
+    (0..count)
+        .map(|_| {
+            let mut draw = |scale: f64| scale * rng.uniform(-1.0, 1.0);
+            let position = nalgebra::Vector3::new(draw(1.0), draw(1.0), draw(1.0));
+            let axis_angle = nalgebra::Vector3::new(draw(1.0), draw(1.0), draw(1.0));
+            let angle = std::f64::consts::PI * draw(1.0).abs();
+            let rotation = nalgebra::Rotation3::new(axis_angle.normalize() * angle);
+            let velocity = SpatialVector::from_fn(|_, _| draw(1.0));
+            BaseState {
+                pose: Transform::new(rotation.into_inner(), position),
+                velocity,
+            }
+        })
+        .collect()
+}
+
 /// Desired trajectories for the control measurements: a slow sinusoid about each random state's mean.
 fn trajectories(states: &[State], n: usize) -> Vec<Box<dyn JointTrajectory>> {
     (0..n)
@@ -145,6 +174,9 @@ pub struct Workload {
     fd_robot: Robot,
     ws: DynamicsWorkspace,
     fd_ws: DynamicsWorkspace,
+    floating_ws: FloatingWorkspace,
+    bases: Vec<BaseState>,
+    base_acceleration: SpatialVector,
     adaptive: VdcController,
     fixed: VdcController,
     plant: Plant,
@@ -189,6 +221,9 @@ impl Workload {
             name,
             ws: DynamicsWorkspace::new(&robot),
             fd_ws: DynamicsWorkspace::new(&fd_robot),
+            floating_ws: FloatingWorkspace::new(&fd_robot),
+            bases: random_bases(STATES, seed),
+            base_acceleration: SpatialVector::zeros(),
             robot,
             fd_robot,
             adaptive,
@@ -239,6 +274,17 @@ impl Workload {
                 &s.q,
                 &s.qd,
                 &s.tau,
+                &mut self.out,
+            )?,
+            Operation::ForwardDynamicsFloating => floating_forward_dynamics(
+                &self.fd_robot,
+                &mut self.floating_ws,
+                &self.bases[k % self.bases.len()],
+                &s.q,
+                &s.qd,
+                &SpatialVector::zeros(),
+                &s.tau,
+                &mut self.base_acceleration,
                 &mut self.out,
             )?,
             Operation::ControlStepAdaptive => {
@@ -353,6 +399,7 @@ pub fn max_control_rate_hz(step_p90_ns: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use vdc_dynamics::floating::floating_inverse_dynamics;
 
     const ARM: &str = r#"<robot name="arm">
       <link name="base"/>
@@ -404,6 +451,32 @@ mod tests {
                 // Measured: 1e-16 relative (a solve and its product).
                 assert!((expected[j] - s.tau[j]).abs() <= 1e-12 * (1.0 + s.tau[j].abs()));
             }
+
+            // The floating base's accelerations, fed to the floating inverse dynamics, need the state's
+            // efforts and no base wrench.
+            let robot = workload.fd_robot.clone();
+            workload.run(Operation::ForwardDynamicsFloating, k).unwrap();
+            let qdd = workload.out.clone();
+            let base = workload.bases[k];
+            let mut fws = FloatingWorkspace::new(&robot);
+            let mut wrench = SpatialVector::zeros();
+            floating_inverse_dynamics(
+                &robot,
+                &mut fws,
+                &base,
+                &workload.base_acceleration,
+                &s.q,
+                &s.qd,
+                &qdd,
+                &mut wrench,
+                &mut expected,
+            )
+            .unwrap();
+            for j in 0..n {
+                assert!((expected[j] - s.tau[j]).abs() <= 1e-12 * (1.0 + s.tau[j].abs()));
+            }
+            assert!(wrench.norm() <= 1e-12 * (1.0 + s.tau.iter().map(|t| t.abs()).sum::<f64>()));
+            assert!(workload.base_acceleration.norm() > 0.0, "the base moves");
         }
         let mut twin = VdcController::new(
             workload.fd_robot.clone(),
