@@ -60,6 +60,17 @@ fn a_hand_draws_a_circle_while_another_holds_its_pose() {
     );
     let tasks = summary["tasks"].as_object().unwrap();
     assert_eq!(tasks.len(), 2);
+    // The printed outcome names each task with the summary's tail errors.
+    let stdout = String::from_utf8_lossy(&run.stdout);
+    let line = stdout
+        .lines()
+        .find(|l| l.starts_with("task arm1: over the second half within "))
+        .unwrap_or_else(|| panic!("{stdout}"));
+    let printed = format!(
+        "{:.3e} m",
+        tasks["arm1"]["max_position_error_tail_m"].as_f64().unwrap()
+    );
+    assert!(line.contains(&printed), "{line}");
     for (name, s) in tasks {
         let position = s["max_position_error_tail_m"].as_f64().unwrap();
         let orientation = s["max_orientation_error_tail_rad"].as_f64().unwrap();

@@ -94,12 +94,23 @@ pub fn run(args: &SimulateArgs) -> Result<(), CliError> {
         &mut plant,
         &mut controller,
     );
-    let (summary, figures, wall_time) = match recorded {
+    let recorded = match recorded {
         Ok(outcome) => outcome,
         Err(e) => return Err(folder.fail(e)),
     };
     folder.commit()?;
-    print_outcome(args, &scenario, &model, &summary, &figures, wall_time).map_err(CliError::Write)
+    print_outcome(args, &scenario, &model, &recorded).map_err(CliError::Write)
+}
+
+/// What a recorded run hands back for the printed outcome.
+struct Recorded {
+    summary: SimulationSummary,
+    /// The figure stems written.
+    figures: Vec<String>,
+    /// Wall time of the run, s.
+    wall_time: f64,
+    /// `summary.json`'s `"tasks"` object, for a run with tasks in space.
+    tasks: Option<serde_json::Value>,
 }
 
 /// Warns before a run that the sampled velocity loop cannot hold (see `vdc_dynamics::gains`).
@@ -125,17 +136,16 @@ fn warn_about_velocity_loop(scenario: &Scenario) -> Result<(), CliError> {
     Ok(())
 }
 
-/// The run's few lines on stdout: steps and wall time, the largest tracking error, the figures, and
-/// the stability verdict last (the one line a reader looks for). Written, not printed, so that a reader
-/// that stops early (`| head`) ends the output quietly.
+/// The run's few lines on stdout: steps and wall time, the largest tracking error, each task's tail
+/// errors, the figures, and the stability verdict last (the one line a reader looks for). Written, not
+/// printed, so that a reader that stops early (`| head`) ends the output quietly.
 fn print_outcome(
     args: &SimulateArgs,
     scenario: &Scenario,
     model: &vdc_graph::Model,
-    summary: &SimulationSummary,
-    figures: &[String],
-    wall_time: f64,
+    recorded: &Recorded,
 ) -> std::io::Result<()> {
+    let (summary, figures, wall_time) = (&recorded.summary, &recorded.figures, recorded.wall_time);
     let adaptive = scenario.controller.adaptive;
     let worst = summary
         .joints
@@ -158,6 +168,17 @@ fn print_outcome(
             out,
             "largest tracking error over the second half: {:.3e} ({})",
             stats.max_abs_error_tail, joint.name
+        )?;
+    }
+    let tasks = recorded.tasks.as_ref().and_then(|t| t.as_object());
+    for (name, t) in tasks.into_iter().flatten() {
+        let number = |key: &str| t[key].as_f64().unwrap_or(f64::NAN);
+        writeln!(
+            out,
+            "task {name}: over the second half within {:.3e} m and {:.3e} rad; smallest manipulability {:.3e}",
+            number("max_position_error_tail_m"),
+            number("max_orientation_error_tail_rad"),
+            number("min_manipulability")
         )?;
     }
     if !figures.is_empty() {
@@ -194,7 +215,7 @@ fn print_outcome(
 }
 
 /// Runs the closed loop, writing `trajectory.csv`, the figures and `summary.json` into `dir`; returns the
-/// summary, the figure stems and the wall time. Every write error names its file.
+/// summary, the figure stems, the wall time and the tasks' statistics. Every write error names its file.
 fn record_run(
     args: &SimulateArgs,
     dir: &Path,
@@ -203,7 +224,7 @@ fn record_run(
     adaptive: bool,
     plant: &mut Plant,
     controller: &mut VdcController,
-) -> Result<(SimulationSummary, Vec<String>, f64), CliError> {
+) -> Result<Recorded, CliError> {
     let periods = scenario.simulation.periods();
     let tasks = controller
         .tasks()
@@ -268,8 +289,9 @@ fn record_run(
     if let Some(base) = &summary.base {
         doc["base"] = crate::report::base::base_json(scenario.base.mode.name(), base);
     }
-    if let Some(tasks) = recorder.tasks_json() {
-        doc["tasks"] = tasks;
+    let tasks = recorder.tasks_json();
+    if let Some(tasks) = &tasks {
+        doc["tasks"] = tasks.clone();
     }
     let summary_path = dir.join("summary.json");
     let text = serde_json::to_string_pretty(&doc).map_err(|e| CliError::Output {
@@ -280,5 +302,10 @@ fn record_run(
         path: summary_path.display().to_string(),
         source,
     })?;
-    Ok((summary, figures, wall_time))
+    Ok(Recorded {
+        summary,
+        figures,
+        wall_time,
+        tasks,
+    })
 }
