@@ -397,6 +397,13 @@ fn run_scenario(name: &str, scenario: &Path) -> Value {
     assert_eq!(run.status.code(), Some(0), "{stderr}");
     let s = summary(&dir);
     eprintln!("{name}: {}", s["base"]);
+    eprintln!("{name}: {}", s["stability"]);
+    // The base is a subsystem of the certificate like every body (its own ν and the root cuts' flows).
+    assert_eq!(
+        s["stability"]["holds"], true,
+        "{}",
+        s["stability"]["verdict"]
+    );
     for (joint, stats) in s["joints"].as_object().unwrap() {
         eprintln!("{name}: {joint} tail {}", stats["max_abs_error_tail"]);
     }
@@ -493,4 +500,23 @@ fn the_free_flying_quad_arm_torso_holds_and_follows_its_pose_while_the_arms_trac
             "{name}: the base turned by {turned:.3e} rad"
         );
     }
+}
+
+/// The certificate counts a free-flying base as a subsystem: its true parameters are part of the
+/// theorem's assumption, checked against its adaptation bounds and named by its link.
+#[test]
+fn the_certificate_checks_a_free_flying_base_s_parameters() {
+    let robot = Robot::new(Model::from_urdf_str(TWO_BODIES, "<string>").unwrap());
+    let heavy = TWO_BODIES.replace("<mass value=\"5\"/>", "<mass value=\"500\"/>");
+    let truth = Robot::new(Model::from_urdf_str(&heavy, "<string>").unwrap());
+    let controller = flying_controller(&robot, "0.5 * sin(2 * t)", 5.0);
+    let fine = vdc::dynamics::StabilityMonitor::new(&controller, &robot).report();
+    assert!(fine.theta_in_bounds, "{:?}", fine.first_parameter_outside);
+    // 500 kg against bounds [0.1, 10] × 5 kg.
+    let report = vdc::dynamics::StabilityMonitor::new(&controller, &truth).report();
+    let outside = report
+        .first_parameter_outside
+        .expect("the base's mass is outside");
+    assert_eq!(outside.name, "body base (free-flying base): m");
+    assert_eq!(outside.value, 500.0);
 }

@@ -38,6 +38,12 @@
 //! gross virtual power of the run (the sum over all subsystems of `yᵀQy + Σ|p|`), a dimensionless number,
 //! and judged against [`residual_tolerance`]: a multiple of that change.
 //!
+//! A free-flying base (the controller flies it, [`VdcController::set_free_flying`]) is one more
+//! subsystem, the last: `ν_0 = ½ e₀ᵀ M₀ e₀ + Σ (θ₀ - θ̂₀)²/(2ρ)` and
+//! `w_0 = -e₀ᵀ K₀ e₀ + e₀ᵀ (F_r0 - F_0) - Σ p(its children's cuts)`, with `F_0` the wrench the thrusters
+//! hold; its true parameters join the assumption, and the thrusters' flow (zero just after an update,
+//! the hold error's power at the end of a period) joins the hold energy.
+//!
 //! Besides the residuals: the telescoping sum of all flows against the boundary terms (fixed base: 0;
 //! free tips: 0; a load: its flow), the theorem's assumptions (every true parameter inside its
 //! adaptation bounds, every gain positive), and `ν_total = Σ ν_i` with its largest one-period increase and
@@ -223,6 +229,8 @@ struct Balance {
     hold: f64,
     /// Power of the plant's implicit friction step summed over the joints, `Σ_j e_q h B q̈` (W).
     integrator: f64,
+    /// A free-flying base's thruster flow `e₀ᵀ (F_r0 - F_0)` (W; 0 otherwise).
+    thrust: f64,
     /// Time (s).
     time: f64,
 }
@@ -238,6 +246,7 @@ impl Balance {
             kinetic: 0.0,
             hold: 0.0,
             integrator: 0.0,
+            thrust: 0.0,
             time: 0.0,
         }
     }
@@ -289,6 +298,8 @@ pub struct StabilityMonitor {
     outside: Vec<ParameterOutside>,
     first_gain_not_positive: Option<String>,
     known: ExternalWrenches,
+    /// A free-flying base is one more subsystem, the last (`None` otherwise): its index.
+    base: Option<usize>,
     previous: Balance,
     current: Balance,
     /// The balance at the end of the period that closes at the next observed step, under the held torque.
@@ -324,17 +335,25 @@ impl StabilityMonitor {
             .map(|b| format!("body {}", b.name))
             .collect();
         names.extend(model.joints().iter().map(|j| format!("joint {}", j.name)));
-        let (true_parameters, owner, labels) = true_parameters(controller, truth);
-        let estimates = controller.parameters();
+        // A free-flying base: the root link is a controlled body of its own, after the joints.
+        let base = controller.base_parameters().map(|_| names.len());
+        if base.is_some() {
+            names.push(format!(
+                "body {} (free-flying base)",
+                model.bodies()[0].name
+            ));
+        }
+        let (true_parameters, owner, labels) = true_parameters(controller, truth, base);
+        let (lower, upper) = estimate_bounds(controller);
         let outside = true_parameters
             .iter()
             .enumerate()
-            .filter(|(k, v)| !(estimates.lower[*k]..=estimates.upper[*k]).contains(*v))
+            .filter(|(k, v)| !(lower[*k]..=upper[*k]).contains(*v))
             .map(|(k, v)| ParameterOutside {
                 name: format!("{}: {}", names[owner[k]], labels[k]),
                 value: *v,
-                lower: estimates.lower[k],
-                upper: estimates.upper[k],
+                lower: lower[k],
+                upper: upper[k],
             })
             .collect();
         let first_gain_not_positive = model
@@ -350,6 +369,11 @@ impl StabilityMonitor {
                 } else {
                     k_body.map(|i| format!("joint {}: k_body[{i}]", joint.name))
                 }
+            })
+            .or_else(|| {
+                let g = controller.base_gains()?;
+                let k_body = g.k_body.iter().position(|k| *k <= 0.0);
+                k_body.map(|i| format!("free-flying base: k_body[{i}]"))
             });
         let subsystems = names.len();
         StabilityMonitor {
@@ -360,6 +384,7 @@ impl StabilityMonitor {
             outside,
             first_gain_not_positive,
             known: ExternalWrenches::new(model),
+            base,
             previous: Balance::new(subsystems),
             current: Balance::new(subsystems),
             end: Balance::new(subsystems),
@@ -487,21 +512,30 @@ impl StabilityMonitor {
         b.kinetic = 0.0;
         b.hold = 0.0;
         b.integrator = 0.0;
+        b.thrust = 0.0;
         b.closure_scale = 0.0;
         b.time = snap.time;
         // Parameter-error terms Σ (θ - θ̂)²/(2ρ), each in its subsystem; a frozen (ρ = 0) or non-adapted
         // estimate has none, and its error acts as a disturbance the residual sees.
         if controller.settings().adaptive {
             let estimates = controller.parameters();
-            for (k, theta) in self.true_parameters.iter().enumerate() {
-                let rho = estimates.rho[k];
-                if rho > 0.0 {
-                    b.nu[self.owner[k]] += (theta - estimates.estimate[k]).powi(2) / (2.0 * rho);
+            let base = controller.base_parameters();
+            let rho = estimates.rho.iter().chain(base.iter().flat_map(|e| &e.rho));
+            let estimate = (estimates.estimate.iter()).chain(base.iter().flat_map(|e| &e.estimate));
+            for (k, (theta, (rho, estimate))) in self
+                .true_parameters
+                .iter()
+                .zip(rho.zip(estimate))
+                .enumerate()
+            {
+                if *rho > 0.0 {
+                    b.nu[self.owner[k]] += (theta - estimate).powi(2) / (2.0 * rho);
                 }
             }
         }
-        // Boundary terms: the base's driving cuts (0 for a fixed base: V_r = V = 0 there) and the
-        // environment's cuts. A floating base would be one more subsystem, with its own ν and flows.
+        // Boundary terms: the base's driving cuts (0 for a fixed base: V_r = V = 0 there; 0 for a
+        // free-floating one, V_r = V) and the environment's cuts. A free-flying base is one more
+        // subsystem instead, with its own ν and flows (`base_balance`), and its thrusters the boundary.
         let mut boundary = 0.0;
         let mut telescoped = 0.0;
         for (j, joint) in model.joints().iter().enumerate() {
@@ -539,15 +573,15 @@ impl StabilityMonitor {
             b.integrator += integrator;
             b.nu[bodies + j] += rotor;
             b.bound[bodies + j] += -dissipation_joint + p_top_joint - p_bottom + hold + integrator;
-            if parent == 0 {
-                boundary += p_top_parent;
-            } else {
-                b.bound[parent - 1] -= p_top_parent;
+            match (parent, self.base) {
+                (0, None) => boundary += p_top_parent,
+                (0, Some(base)) => b.bound[base] -= p_top_parent,
+                _ => b.bound[parent - 1] -= p_top_parent,
             }
             // Σ_sub (Σ p_driven - Σ p_driving): the body's p_B and the joint's -p_B cancel here, leaving
             // the joint's p_T less the parent body's (an internal cut) or the base's boundary term.
             telescoped += p_top_joint;
-            if parent != 0 {
+            if parent != 0 || self.base.is_some() {
                 telescoped -= p_top_parent;
             }
             b.kinetic += kinetic_body + rotor;
@@ -562,7 +596,40 @@ impl StabilityMonitor {
                 + integrator.abs();
         }
         self.environment_flows(b, controller, truth, &mut boundary, &mut telescoped);
+        if let (Some(base), Some(gains)) = (self.base, controller.base_gains()) {
+            self.base_balance(b, base, &gains.k_body, controller, truth);
+            // The thrusters' cut: a driven cut of the base, a boundary term of the whole.
+            let p = b.thrust;
+            telescoped += p;
+            boundary += p;
+        }
         b.closure = telescoped - boundary;
+    }
+
+    /// A free-flying base's `ν_0 = ½ e₀ᵀ M₀ e₀` (its parameter errors are added with the others) and
+    /// `w_0 = -e₀ᵀ K₀ e₀ + p_thrust - Σ_children p_T`, the children's flows already taken off. The
+    /// thrusters' flow `p_thrust = e₀ᵀ (F_r0 - F_0)`, with `F_0` the wrench the plant is under, vanishes
+    /// just after an update and is the hold error's power at the end of a period, like a joint's.
+    fn base_balance(
+        &self,
+        b: &mut Balance,
+        base: usize,
+        k: &[f64; 6],
+        controller: &VdcController,
+        truth: &PlantTruth<'_>,
+    ) {
+        let snap = controller.snapshot();
+        let e = snap.velocities_r[0] - truth.velocities[0];
+        let kinetic = 0.5 * e.dot(&truth.robot.inertias()[0].momentum(&e));
+        let dissipation: f64 = (0..6).map(|r| k[r] * e[r] * e[r]).sum();
+        let p_thrust = e.dot(&(snap.forces_r[0] - truth.forces[0]));
+        b.nu[base] += kinetic;
+        b.bound[base] += -dissipation + p_thrust;
+        b.kinetic += kinetic;
+        b.hold += p_thrust;
+        b.thrust = p_thrust;
+        b.gross += dissipation + p_thrust.abs();
+        b.closure_scale += e.norm() * (snap.forces_r[0].norm() + truth.forces[0].norm());
     }
 
     /// The certificate so far.
@@ -668,14 +735,35 @@ impl StabilityMonitor {
     }
 }
 
-/// The plant's true parameters in the controller's order, the subsystem owning each, and its label.
+/// The plant's true parameters in the controller's order, the subsystem owning each, and its label; a
+/// free-flying base's (subsystem `base`) after them.
 fn true_parameters(
     controller: &VdcController,
     truth: &Robot,
+    base: Option<usize>,
 ) -> (Vec<f64>, Vec<usize>, Vec<&'static str>) {
     let layout = controller.layout();
-    let (labels, owner) = (0..layout.len()).filter_map(|i| layout.describe(i)).unzip();
-    (layout.values(truth), owner, labels)
+    let (mut labels, mut owner): (Vec<_>, Vec<_>) =
+        (0..layout.len()).filter_map(|i| layout.describe(i)).unzip();
+    let mut values = layout.values(truth);
+    if let Some(base) = base {
+        let parameterization = layout.parameterization();
+        parameterization.extend_values(&truth.inertias()[0], &mut values);
+        labels.extend_from_slice(parameterization.names());
+        owner.resize(values.len(), base);
+    }
+    (values, owner, labels)
+}
+
+/// The lower and upper bounds of every estimate, a free-flying base's after the others.
+fn estimate_bounds(controller: &VdcController) -> (Vec<f64>, Vec<f64>) {
+    let estimates = controller.parameters();
+    let (mut lower, mut upper) = (estimates.lower.clone(), estimates.upper.clone());
+    if let Some(base) = controller.base_parameters() {
+        lower.extend_from_slice(&base.lower);
+        upper.extend_from_slice(&base.upper);
+    }
+    (lower, upper)
 }
 
 #[cfg(test)]
