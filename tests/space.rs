@@ -69,6 +69,18 @@ fn the_space_robot_tracks_while_its_base_floats_and_momentum_is_kept() {
     // Measured: 1.1e-14 over the 20 s (tail error 4.5e-4 rad, the base turning by 1.05 rad).
     let drift = number(&base["momentum"]["relative_drift"]);
     assert!(drift <= 1e-8, "momentum relative drift {drift:.3e}");
+    // The certificate with the base-acceleration estimate's error as a known input of every body:
+    // measured worst residual 1.9e-3 (body right_link3, t = 0.012 s; 1.4e-1 at left_link3 without the
+    // term), the estimate's energy 1.0e-4 J, nu_total 0.1692 -> 0.1468 J.
+    let stability = &s["stability"];
+    assert_eq!(stability["holds"], true, "{}", stability["verdict"]);
+    let worst = number(&stability["worst_residual"]);
+    assert!(worst < 6e-3, "worst residual {worst:.3e}");
+    let estimate = number(&stability["base_estimate_energy"]);
+    assert!(
+        estimate.abs() > 1e-6,
+        "the estimate's energy is {estimate:.3e} J"
+    );
     // The base's state is in the CSV and its motion is drawn.
     let csv = std::fs::read_to_string(dir.join("trajectory.csv")).unwrap();
     let header = csv.lines().next().unwrap();

@@ -295,6 +295,16 @@ impl VdcController {
         self.free_flying.as_ref().map(|f| f.nominal.as_slice())
     }
 
+    /// The base acceleration a free-floating base's children's `d/dt V_r` carry (the estimate given to
+    /// [`VdcController::set_base_motion`]); `None` for a fixed or a free-flying base, whose `d/dt V_r` is
+    /// exact.
+    pub fn base_acceleration_estimate(&self) -> Option<SpatialVector> {
+        match (&self.base_motion, &self.free_flying) {
+            (Some(m), None) => Some(m.acceleration),
+            _ => None,
+        }
+    }
+
     /// A free-flying base's gains.
     pub fn base_gains(&self) -> Option<&BaseGains> {
         self.free_flying.as_ref().map(|f| &f.gains)

@@ -563,6 +563,7 @@ impl Plant {
             velocities: &self.ws.velocities,
             external,
             implicit_friction: &self.implicit_friction,
+            base_acceleration: None,
         })
     }
 }

@@ -128,6 +128,9 @@ pub struct StabilityReport {
     /// Energy the plant's implicit friction step put into the joints' balances over the run,
     /// `∫ Σ_j e_q h B q̈ dt` (J): the simulator's own discretisation, which vanishes with its step `h`.
     pub integrator_energy: f64,
+    /// Energy a free-floating base's acceleration estimate put into the bodies' balances over the run,
+    /// `∫ Σ_b -e_bᵀ M_b δ_b dt` with `δ_b` the estimate's error carried to body `b` (J; 0 otherwise).
+    pub base_estimate_energy: f64,
     /// The control period (s).
     pub control_period: f64,
     /// Largest gross virtual power of the run, `Σ_i (yᵀQy + Σ |p|)` (W): the residuals' scale.
@@ -231,6 +234,8 @@ struct Balance {
     integrator: f64,
     /// A free-flying base's thruster flow `e₀ᵀ (F_r0 - F_0)` (W; 0 otherwise).
     thrust: f64,
+    /// A free-floating base's estimate error power `Σ_b -e_bᵀ M_b δ_b` (W; 0 otherwise).
+    estimate: f64,
     /// Time (s).
     time: f64,
 }
@@ -247,6 +252,7 @@ impl Balance {
             hold: 0.0,
             integrator: 0.0,
             thrust: 0.0,
+            estimate: 0.0,
             time: 0.0,
         }
     }
@@ -285,6 +291,9 @@ pub struct PlantTruth<'a> {
     /// implicitly over its step `h`: `h B q̈` with `B` the law's secant slope (N·m or N, by joint; empty
     /// for an explicit step).
     pub implicit_friction: &'a [f64],
+    /// A floating base's true acceleration `d/dt ^{B_0}V` under the applied torque and wrench (`None`
+    /// for a fixed base).
+    pub base_acceleration: Option<SpatialVector>,
 }
 
 /// Accumulates the certificate along a run.
@@ -300,6 +309,10 @@ pub struct StabilityMonitor {
     known: ExternalWrenches,
     /// A free-flying base is one more subsystem, the last (`None` otherwise): its index.
     base: Option<usize>,
+    /// Per body, the error of its `d/dt V_r` that a free-floating base's acceleration estimate causes.
+    deltas: Vec<SpatialVector>,
+    /// `∫ Σ_b -e_bᵀ M_b δ_b dt` (J).
+    estimate_energy: f64,
     previous: Balance,
     current: Balance,
     /// The balance at the end of the period that closes at the next observed step, under the held torque.
@@ -385,6 +398,8 @@ impl StabilityMonitor {
             first_gain_not_positive,
             known: ExternalWrenches::new(model),
             base,
+            deltas: vec![SpatialVector::zeros(); model.bodies().len()],
+            estimate_energy: 0.0,
             previous: Balance::new(subsystems),
             current: Balance::new(subsystems),
             end: Balance::new(subsystems),
@@ -477,6 +492,7 @@ impl StabilityMonitor {
         // The hold error's power rises from zero just after the update to `after.hold` (trapezoid).
         self.hold_energy += 0.5 * dt * after.hold;
         self.integrator_energy += 0.5 * dt * (before.integrator + after.integrator);
+        self.estimate_energy += 0.5 * dt * (before.estimate + after.estimate);
         for i in 0..after.nu.len() {
             // r_i = Δν_i - ∫ w_i dt (trapezoid); as a rate, r_i / Δt.
             let rate = (after.nu[i] - before.nu[i]) / dt - 0.5 * (after.bound[i] + before.bound[i]);
@@ -513,6 +529,7 @@ impl StabilityMonitor {
         b.hold = 0.0;
         b.integrator = 0.0;
         b.thrust = 0.0;
+        b.estimate = 0.0;
         b.closure_scale = 0.0;
         b.time = snap.time;
         // Parameter-error terms Σ (θ - θ̂)²/(2ρ), each in its subsystem; a frozen (ρ = 0) or non-adapted
@@ -596,6 +613,7 @@ impl StabilityMonitor {
                 + integrator.abs();
         }
         self.environment_flows(b, controller, truth, &mut boundary, &mut telescoped);
+        self.estimate_flows(b, controller, truth);
         if let (Some(base), Some(gains)) = (self.base, controller.base_gains()) {
             self.base_balance(b, base, &gains.k_body, controller, truth);
             // The thrusters' cut: a driven cut of the base, a boundary term of the whole.
@@ -604,6 +622,38 @@ impl StabilityMonitor {
             boundary += p;
         }
         b.closure = telescoped - boundary;
+    }
+
+    /// A free-floating base's acceleration enters every body's `d/dt V_r` as the estimate `â` the
+    /// controller was given, not the true `a`: body `b`'s required acceleration is off by
+    /// `δ_b = ^bX_0 (â - a)` (carried like a velocity, `δ_c = Uᵀ δ_p`, exactly, since `V_r0 = V_0` makes
+    /// the recursion's other terms the same), and its balance gains the known input `-e_bᵀ M_b δ_b`
+    /// (from `M_b (d/dt V_r - d/dt V) = M_b ė_b + M_b δ_b`). It is the estimator's own input, like the
+    /// hold error the zero-order hold's, and is reported as [`StabilityReport::base_estimate_energy`].
+    fn estimate_flows(
+        &mut self,
+        b: &mut Balance,
+        controller: &VdcController,
+        truth: &PlantTruth<'_>,
+    ) {
+        let (Some(estimate), Some(actual)) = (
+            controller.base_acceleration_estimate(),
+            truth.base_acceleration,
+        ) else {
+            return;
+        };
+        let snap = controller.snapshot();
+        let model = truth.robot.model();
+        self.deltas[0] = estimate - actual;
+        for joint in model.joints() {
+            let (child, parent) = (joint.child_body, joint.parent_body);
+            self.deltas[child] = snap.placements[child].velocity_to_child(&self.deltas[parent]);
+            let e = snap.velocities_r[child] - truth.velocities[child];
+            let p = -e.dot(&truth.robot.inertias()[child].momentum(&self.deltas[child]));
+            b.bound[child - 1] += p;
+            b.estimate += p;
+            b.gross += p.abs();
+        }
     }
 
     /// A free-flying base's `ν_0 = ½ e₀ᵀ M₀ e₀` (its parameter errors are added with the others) and
@@ -672,6 +722,7 @@ impl StabilityMonitor {
             max_bound_change,
             hold_energy: self.hold_energy,
             integrator_energy: self.integrator_energy,
+            base_estimate_energy: self.estimate_energy,
             control_period: self.period,
             max_gross_power: self.max_gross,
             theta_in_bounds,
@@ -950,6 +1001,7 @@ mod tests {
         let (robot, q, qd) = (t.robot.clone(), t.q.to_vec(), t.qd.to_vec());
         let (mut forces, mut velocities) = (t.forces.to_vec(), t.velocities.to_vec());
         let (mut external, mut implicit) = (t.external.to_vec(), t.implicit_friction.to_vec());
+        let base_acceleration = t.base_acceleration;
         corrupt(Corrupted {
             forces: &mut forces,
             velocities: &mut velocities,
@@ -965,6 +1017,7 @@ mod tests {
             velocities: &velocities,
             external: &external,
             implicit_friction: &implicit,
+            base_acceleration,
         };
         observe(monitor, &fed);
     }

@@ -540,6 +540,7 @@ fn the_certificate_parameter_term_falls_as_the_torques_of_exact_and_estimated_mo
                 velocities: &velocities,
                 external: &[],
                 implicit_friction: &[],
+                base_acceleration: None,
             };
             let before = monitor.observe(&c, &state);
             c.step(dt, &q, &qd, &mut tau).unwrap();

@@ -355,6 +355,7 @@ impl Plant {
             external: &[],
             // The floating plant integrates its friction explicitly: nothing beyond the law.
             implicit_friction: &[],
+            base_acceleration: Some(base.acceleration),
         })
     }
 }
