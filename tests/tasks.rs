@@ -1,7 +1,8 @@
 //! Tasks in space (`[tasks.NAME]`) end to end on the four-arm robot: a hand draws a 6-D circle while
 //! another holds its pose (adaptive from half the parameters, gravity on, 1 kHz) and the certificate
 //! holds; an arm driven out through its stretched, singular configuration and back stays finite, keeps
-//! its joint rates bounded and recovers; bad task tables are errors naming the key and its line.
+//! its joint rates bounded and recovers; the same table tracks on robots it was not written for (Panda,
+//! Romeo, TIAGo) with the default gains; bad task tables are errors naming the key and its line.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -322,4 +323,97 @@ fn bad_task_tables_name_the_key_and_its_line() {
         "{rpy}"
     );
     assert_eq!(parse_edited(|t| t.to_string()), "parsed");
+}
+
+/// A 5 cm circle of a hand (roll 0.1 rad with it) as a `[tasks.ARM]` table, from the start pose.
+const HAND_CIRCLE: &str = r#"relative = true
+position = [
+    "0.05 * (cos(1.2566370614359172 * (t - 0.5 * (1 - exp(-2 * t)))) - 1)",
+    "0.05 * sin(1.2566370614359172 * (t - 0.5 * (1 - exp(-2 * t))))",
+    "0",
+]
+rpy = ["0.1 * sin(1.2566370614359172 * (t - 0.5 * (1 - exp(-2 * t))))", "0", "0"]
+"#;
+
+#[test]
+fn unseen_robots_track_with_the_same_scenario_form_and_the_defaults() {
+    // (robot, arm by its `vdc inspect` name, a bent start, measured tail position m and orientation rad).
+    let cases = [
+        (
+            "panda",
+            "panda",
+            "panda_joint2 = -0.4\npanda_joint4 = -2.0\npanda_joint6 = 1.6",
+            3.3e-5,
+            1.4e-4,
+        ),
+        (
+            "romeo",
+            "l_wrist",
+            "LElbowRoll = -1.0\nLShoulderPitch = 0.5",
+            1.5e-4,
+            4.5e-4,
+        ),
+        (
+            "tiago",
+            "arm",
+            "arm_4_joint = 1.2\narm_2_joint = 0.3\ntorso_lift_joint = 0.15",
+            4.5e-4,
+            3.7e-4,
+        ),
+    ];
+    let dir = scratch("unseen");
+    for (robot, arm, start, position_measured, orientation_measured) in cases {
+        let urdf = root().join(format!("tests/data/urdf/{robot}.urdf"));
+        let joints: String = start
+            .lines()
+            .map(|l| {
+                let (joint, value) = l.split_once(" = ").unwrap();
+                format!("[joints.{joint}]\ninitial = {value}\n")
+            })
+            .collect();
+        let text = format!(
+            "robot = {:?}\nduration = 10.0\ncontrol_rate = 1000.0\n[adaptation]\ninitial_fraction = 0.5\n{joints}[tasks.{arm}]\n{HAND_CIRCLE}",
+            urdf.display().to_string()
+        );
+        let scenario = dir.join(format!("{robot}.toml"));
+        std::fs::write(&scenario, text).unwrap();
+        let out = dir.join(robot);
+        let run = Command::new(env!("CARGO_BIN_EXE_vdc"))
+            .args([
+                "simulate",
+                scenario.to_str().unwrap(),
+                "--no-plots",
+                "--out",
+            ])
+            .arg(&out)
+            .output()
+            .unwrap();
+        assert!(
+            run.status.success(),
+            "{robot}: {}",
+            String::from_utf8_lossy(&run.stderr)
+        );
+        let summary: Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap())
+                .unwrap();
+        assert_eq!(
+            summary["stability"]["holds"], true,
+            "{robot}: {}",
+            summary["stability"]
+        );
+        let task = &summary["tasks"][arm];
+        let position = task["max_position_error_tail_m"].as_f64().unwrap();
+        let orientation = task["max_orientation_error_tail_rad"].as_f64().unwrap();
+        eprintln!("{robot}: tail {position:e} m, {orientation:e} rad");
+        // Tolerances: 3 × the measured values written beside each robot above.
+        assert!(
+            position < 3.0 * position_measured,
+            "{robot}: {position:e} m"
+        );
+        assert!(
+            orientation < 3.0 * orientation_measured,
+            "{robot}: {orientation:e} rad"
+        );
+    }
+    let _ = std::fs::remove_dir_all(&dir);
 }
