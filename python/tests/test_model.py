@@ -65,8 +65,10 @@ def test_the_dual_arm_robot_has_two_arms_of_three_joints():
 
 def test_warnings_are_one_line_each():
     text = PENDULUM.replace('<link name="tip"/>', '<link name="tip"/><link name="loose"/>')
-    with pytest.raises(vdc.UrdfError):
-        vdc.Model.from_urdf_string(text)  # two roots: an error, not a warning
+    # Two roots: an error naming both, not a warning.
+    two_roots = r"^<string>: the robot has 2 root links \(base, loose\); exactly one link"
+    with pytest.raises(vdc.UrdfError, match=two_roots):
+        vdc.Model.from_urdf_string(text)
     mimic = PENDULUM.replace(
         "</robot>",
         '<link name="arm2"><inertial><mass value="1"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/>'
