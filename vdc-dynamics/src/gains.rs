@@ -1123,4 +1123,315 @@ mod tests {
             )
         );
     }
+
+    /// `rule` with one knob, by name, set to `value`.
+    fn rule_with(field: &str, value: f64) -> GainRule {
+        let mut rule = GainRule::default();
+        match field {
+            "joint_bandwidth" => rule.joint_bandwidth = value,
+            "body_bandwidth" => rule.body_bandwidth = value,
+            "lambda" => rule.lambda = value,
+            "adaptation_bandwidth" => rule.adaptation_bandwidth = value,
+            "loop_fraction" => rule.loop_fraction = value,
+            _ => unreachable!("{field}"),
+        }
+        rule
+    }
+
+    /// A bandwidth may be zero (no feedback of that kind); λ and the loop fraction may not, and nothing
+    /// may be negative or non-finite. The error names the knob, as does a bad control rate.
+    #[test]
+    fn the_rule_names_the_knob_it_cannot_use() {
+        let robot = rod_robot();
+        let derive = |rule: GainRule, rate: f64| derive_gains(&robot, &[0.0], rate, &rule);
+        for field in ["joint_bandwidth", "body_bandwidth", "adaptation_bandwidth"] {
+            assert!(derive(rule_with(field, 0.0), 1000.0).is_ok(), "{field}");
+        }
+        let fields = [
+            "joint_bandwidth",
+            "body_bandwidth",
+            "lambda",
+            "adaptation_bandwidth",
+            "loop_fraction",
+        ];
+        for field in fields {
+            let mut bad = vec![-1.0, f64::NAN, f64::INFINITY];
+            if field == "lambda" || field == "loop_fraction" {
+                bad.push(0.0);
+            }
+            for value in bad {
+                let message = derive(rule_with(field, value), 1000.0)
+                    .unwrap_err()
+                    .to_string();
+                assert!(
+                    message.starts_with(&format!("{field}: {value} must be")),
+                    "{message}"
+                );
+            }
+        }
+        for rate in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+            let message = derive(GainRule::default(), rate).unwrap_err().to_string();
+            assert!(
+                message.starts_with(&format!("control_rate: {rate} Hz")),
+                "{message}"
+            );
+        }
+    }
+
+    /// Every gain is its bandwidth times the inertia it moves, λ is capped at a fiftieth of the rate, and
+    /// the guard scales the bandwidth gains by `min(1, loop_fraction · rate / a)`, `a` the loop's rate
+    /// with the unscaled gains, and reports the loop's rate with the scaled ones.
+    #[test]
+    fn derived_gains_are_bandwidth_times_inertia_within_the_loop_limit() {
+        let robot = tree();
+        let q = [0.3, -0.5, 0.8, 0.2, 0.1];
+        let d = effective_joint_inertias(&robot, &q).unwrap();
+        let k = body_gains(&robot, 20.0);
+        let free = rule_with("loop_fraction", 1e12);
+        let unscaled = derive_gains(&robot, &q, 1000.0, &free).unwrap();
+        assert_eq!(unscaled.scale, 1.0);
+        let a = unscaled.loop_check.rate;
+        let close = |x: f64, y: f64, tol: f64| (x - y).abs() <= tol * y.abs();
+        for rate in [20.0, 100.0, 1000.0, 10_000.0] {
+            let derived = derive_gains(&robot, &q, rate, &GainRule::default()).unwrap();
+            assert_eq!(derived.effective_inertias, d);
+            let scale = (0.25 * rate / a).min(1.0);
+            assert!(
+                close(derived.scale, scale, 1e-12),
+                "{rate}: {}",
+                derived.scale
+            );
+            for (j, g) in derived.settings.gains.iter().enumerate() {
+                assert_eq!(g.lambda, (rate / 50.0).min(10.0));
+                assert!(
+                    close(g.k_joint, scale * 20.0 * d[j], 1e-12),
+                    "{rate}: {g:?}"
+                );
+                for i in 0..6 {
+                    assert!(close(g.k_body[i], scale * k[j][i], 1e-12), "{rate}: {g:?}");
+                }
+                assert_eq!((g.rho_body, g.rho_joint), (0.0, 0.0));
+            }
+            // The reported rate against the loop's rate with the derived gains (power iterations to
+            // 1e-6 each).
+            let check = check_velocity_loop(&robot, &derived.settings, &q).unwrap();
+            assert!(
+                close(derived.loop_check.rate, check.rate, 1e-5),
+                "{rate}: {check:?}"
+            );
+            assert!(close(derived.loop_check.rate, a.min(0.25 * rate), 1e-5));
+        }
+        // The slowest rate is scaled, the fastest is not.
+        assert!(0.25 * 20.0 < a && a < 0.25 * 10_000.0, "{a}");
+    }
+
+    /// The ρ rule by hand on the rod (2 kg, tr I_O = 1.1 kg·m², so L² = 1.1 / (2 · 2) m²) with friction:
+    /// β = 60/s, λ = 5/s, so v = 0.1 · 5 = 0.5 and the damping `b + k_c / v` = 0.2 + 0.5 / 0.5.
+    #[test]
+    fn adaptation_gains_by_hand() {
+        let actuator = Actuator {
+            rotor_inertia: 1.5,
+            coulomb: 0.5,
+            viscous: 0.2,
+            coulomb_smoothing: 0.01,
+        };
+        let robot = rod_robot().with_actuators(actuator).unwrap();
+        let d = 2.0; // I_zz 0.5 + rotor 1.5
+        let (beta2, l2) = (3600.0, 1.1 / 4.0);
+        let layout = ParameterLayout::new(Parameterization::Zhu13, 1, true);
+        let close = |x: f64, y: f64| (x - y).abs() <= 1e-12 * y.abs();
+        for (gravity, a_g) in [([0.0, 0.0, -9.81], 9.81), ([0.0, 0.3, 0.4], 1.0)] {
+            let robot = robot.clone().with_gravity(gravity).unwrap();
+            let rho = adaptation_gains(&robot, &[d], 5.0, 60.0, Parameterization::Zhu13, true);
+            assert_eq!(rho.len(), layout.len());
+            let mass = beta2 * 2.0 / (a_g * a_g);
+            assert!(close(rho[layout.mass(0)], mass), "{rho:?}");
+            for i in layout.first_moment(0) {
+                assert!(close(rho[i], mass * l2), "{rho:?}");
+            }
+            for i in layout.inertia(0) {
+                assert!(close(rho[i], mass * l2 * l2), "{rho:?}");
+            }
+            let base = beta2 * d + 60.0 * (0.2 + 0.5 / 0.5);
+            assert!(
+                close(rho[layout.rotor_inertia(0)], base / (2.5 * 2.5)),
+                "{rho:?}"
+            );
+            assert!(close(rho[layout.coulomb(0)], base), "{rho:?}");
+            assert!(
+                close(rho[layout.viscous(0).unwrap()], base / 0.25),
+                "{rho:?}"
+            );
+        }
+        // A massless link adapts nothing of its own; its joint's rates follow its armature alone.
+        let massless = RobotBuilder::new("m")
+            .link("base")
+            .link("sensor")
+            .revolute("j", "base", "sensor", JointSpec::new())
+            .build()
+            .unwrap();
+        let robot = Robot::new(massless)
+            .with_actuators(Actuator::with_armature(0.2))
+            .unwrap();
+        let rho = adaptation_gains(&robot, &[0.2], 5.0, 60.0, Parameterization::Zhu13, false);
+        let layout = ParameterLayout::new(Parameterization::Zhu13, 1, false);
+        assert!(layout.body(0).all(|i| rho[i] == 0.0), "{rho:?}");
+        assert!(close(rho[layout.coulomb(0)], beta2 * 0.2), "{rho:?}");
+    }
+
+    /// The floors of the body gains when a kind of inertia is missing from the whole robot.
+    #[test]
+    fn body_floors_fall_back_to_the_other_kind_then_to_the_rotor() {
+        let inertia = |i: Inertial| RigidBodyInertia::new(&i);
+        let r = BODY_GAIN_FLOOR_RATIO;
+        // Point masses at their frames' origins: no moment anywhere, the mass sets both floors.
+        let points = [
+            inertia(Inertial::point_mass(2.0, [0.0; 3])),
+            inertia(Inertial::point_mass(0.5, [0.0; 3])),
+        ];
+        assert_eq!(body_inertia_floors(&points, 7.0), [r * 2.0, r * 2.0]);
+        // Moments without mass: the largest moment sets both.
+        let spinning = inertia(Inertial {
+            mass: 0.0,
+            inertia: nalgebra::Matrix3::from_diagonal(&Vector3::new(0.1, 0.3, 0.2)),
+            ..Inertial::zero()
+        });
+        assert_eq!(body_inertia_floors([&spinning], 7.0), [r * 0.3, r * 0.3]);
+        // Nothing at all: the fallback, never negative.
+        let nothing = [inertia(Inertial::zero())];
+        assert_eq!(body_inertia_floors(&nothing, 7.0), [r * 7.0, r * 7.0]);
+        assert_eq!(body_inertia_floors(&nothing, -1.0), [0.0, 0.0]);
+        // Both kinds present: each its own.
+        let rod = inertia(Inertial::solid_box(2.0, [0.0; 3], [0.6, 0.1, 0.1]));
+        let m = rod.matrix();
+        assert_eq!(body_inertia_floors([&rod], 7.0), [r * 2.0, r * m[(4, 4)]]);
+    }
+
+    /// A robot that moves no inertia at all is an error naming it; a robot without joints needs no
+    /// armature; a raised joint carries its armature in its actuator.
+    #[test]
+    fn armature_floors_of_robots_that_move_nothing() {
+        let ghost = RobotBuilder::new("ghost")
+            .link("base")
+            .link("shadow")
+            .revolute("j", "base", "shadow", JointSpec::new())
+            .build()
+            .unwrap();
+        let message = armature_floors(&Robot::new(ghost), &[0.0])
+            .unwrap_err()
+            .to_string();
+        assert!(
+            message.starts_with("robot 'ghost': no joint moves any inertia"),
+            "{message}"
+        );
+        let bare = RobotBuilder::new("bare").link("base").build().unwrap();
+        assert_eq!(
+            armature_floors(&Robot::new(bare), &[]).unwrap(),
+            Vec::<f64>::new()
+        );
+        let model = RobotBuilder::new("m")
+            .link("base")
+            .body(
+                "arm",
+                Inertial::solid_box(1.0, [0.2, 0.0, 0.0], [0.4, 0.05, 0.05]),
+            )
+            .link("sensor")
+            .revolute("j1", "base", "arm", JointSpec::new().axis([0.0, 1.0, 0.0]))
+            .revolute("j2", "arm", "sensor", JointSpec::new().xyz([0.4, 0.0, 0.0]))
+            .build()
+            .unwrap();
+        let robot = Robot::new(model)
+            .with_actuators(Actuator::with_armature(1e-12))
+            .unwrap();
+        let (raised_robot, raised) = with_armature_floors(robot.clone(), &[0.0, 0.0]).unwrap();
+        assert_eq!(raised.len(), 1);
+        assert_eq!(raised_robot.actuators()[0].rotor_inertia, 1e-12);
+        let extra = raised[0].1;
+        assert!(extra > 0.0);
+        assert_eq!(raised_robot.actuators()[1].rotor_inertia, 1e-12 + extra);
+        let d = effective_joint_inertias(&raised_robot, &[0.0, 0.0]).unwrap();
+        assert!(
+            (d[1] - ARMATURE_FLOOR_RATIO * d[0]).abs() <= 1e-12 * d[1],
+            "{d:?}"
+        );
+    }
+
+    /// The advice names the limiting gain and the factor to the control rate (`a Δt = 1`), by hand.
+    #[test]
+    fn advice_names_the_gain_and_the_factor() {
+        let robot = rod_robot();
+        let gains = JointGains {
+            k_joint: 8.0,
+            k_body: [100.0, 100.0, 100.0, 100.0, 100.0, 2.0],
+            ..JointGains::default()
+        };
+        let settings = ControllerSettings::uniform(1, gains);
+        let joint = LoopCheck {
+            rate: 4.0,
+            limiting_joint: Some(0),
+            limiting_body: None,
+        };
+        assert_eq!(
+            joint.advice(&robot, &settings, 1000.0),
+            "limited by the k_joint of joint 'j' (8.000e0; safe below 2.000e3); \
+             scale every velocity gain by 250.00 or raise control_rate to 4 Hz"
+        );
+        let body = LoopCheck {
+            limiting_joint: None,
+            limiting_body: Some(1),
+            ..joint
+        };
+        assert_eq!(
+            body.advice(&robot, &settings, 0.04),
+            "limited by the k_body of link 'rod' (driven by joint 'j'; largest entry 1.000e2, \
+             safe below 1.000e0); scale every velocity gain by 0.01 or raise control_rate to 4 Hz"
+        );
+        assert!(
+            body.advice(&robot, &settings, 0.02)
+                .contains("scale every velocity gain by 5.0e-3 or")
+        );
+        let none = LoopCheck {
+            rate: 0.0,
+            limiting_joint: None,
+            limiting_body: None,
+        };
+        assert_eq!(
+            none.advice(&robot, &settings, 1000.0),
+            "limited by the no gain; scale every velocity gain by 1.00 or raise control_rate to 0 Hz"
+        );
+        // The loop itself: the rod's joint gain has the larger share here (8 against K_ωz = 2), and
+        // the rate is (8 + 2) / (I_zz + I_m) = 10 / 2.
+        let check = check_velocity_loop(&robot, &settings, &[0.3]).unwrap();
+        assert!((check.rate - 5.0).abs() < 1e-12, "{check:?}");
+        assert_eq!((check.limiting_joint, check.limiting_body), (Some(0), None));
+    }
+
+    /// Gains of the wrong length are an error naming them; no gain at all is a loop at rate 0.
+    #[test]
+    fn the_loop_check_of_wrong_or_zero_gains() {
+        let robot = rod_robot();
+        let two = ControllerSettings::uniform(2, JointGains::default());
+        let message = check_velocity_loop(&robot, &two, &[0.0])
+            .unwrap_err()
+            .to_string();
+        assert_eq!(
+            message,
+            "controller gains: expected 1 values (one per movable joint), got 2"
+        );
+        let zero = JointGains {
+            k_joint: 0.0,
+            k_body: [0.0; 6],
+            ..JointGains::default()
+        };
+        let check =
+            check_velocity_loop(&robot, &ControllerSettings::uniform(1, zero), &[0.0]).unwrap();
+        assert_eq!(
+            check,
+            LoopCheck {
+                rate: 0.0,
+                limiting_joint: None,
+                limiting_body: None
+            }
+        );
+    }
 }

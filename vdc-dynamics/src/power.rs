@@ -907,6 +907,7 @@ mod tests {
 
     /// What the test hands the certificate in place of the plant's truth at one step.
     struct Corrupted<'a> {
+        qd: &'a mut [f64],
         forces: &'a mut [SpatialVector],
         velocities: &'a mut [SpatialVector],
         external: &'a mut Vec<SpatialVector>,
@@ -930,19 +931,49 @@ mod tests {
         settings: ControllerSettings,
         load: Option<ExternalLoad>,
         ends: bool,
-        mut corrupt: impl FnMut(Corrupted<'_>),
+        corrupt: impl FnMut(Corrupted<'_>),
     ) -> StabilityReport {
+        run(rate, settings, load, ends, corrupt).0
+    }
+
+    /// What a test records along a run beside the monitor, from the definitions.
+    #[derive(Debug, Default)]
+    struct Trace {
+        /// `ν_total` as [`StabilityMonitor::observe`] returned it, step by step.
+        totals: Vec<f64>,
+        /// `∫ Σ_j e_q (τ_law - τ_plant) dt` over the run, by the trapezoid of each period from just after
+        /// its update to its end (J).
+        hold_energy: f64,
+        /// `∫ Σ_j e_q h B q̈ dt`, the same trapezoid (J).
+        integrator_energy: f64,
+    }
+
+    /// [`certify_at`] with the [`Trace`] of the run.
+    fn run(
+        rate: f64,
+        settings: ControllerSettings,
+        load: Option<ExternalLoad>,
+        ends: bool,
+        corrupt: impl FnMut(Corrupted<'_>),
+    ) -> (StabilityReport, Trace) {
+        run_with(rate, settings, load, None, ends, corrupt)
+    }
+
+    /// [`run`] with the controller told of the load `known` (the plant carries `load`).
+    fn run_with(
+        rate: f64,
+        settings: ControllerSettings,
+        load: Option<ExternalLoad>,
+        known: Option<ExternalLoad>,
+        ends: bool,
+        mut corrupt: impl FnMut(Corrupted<'_>),
+    ) -> (StabilityReport, Trace) {
         let truth = robot();
-        let trajectories: Vec<Box<dyn JointTrajectory>> = (0..truth.dof())
-            .map(|j| Box::new(Wave(j as f64)) as Box<dyn JointTrajectory>)
-            .collect();
-        let mut controller = VdcController::new(truth.clone(), settings, trajectories).unwrap();
-        let q0: Vec<f64> = (0..truth.dof())
-            .map(|j| Wave(j as f64).evaluate(0.0).position)
-            .collect();
-        let qd0: Vec<f64> = (0..truth.dof())
-            .map(|j| Wave(j as f64).evaluate(0.0).velocity)
-            .collect();
+        let mut controller = VdcController::new(truth.clone(), settings, waves(&truth)).unwrap();
+        if let Some(known) = known {
+            controller.add_known_load(known).unwrap();
+        }
+        let (q0, qd0) = start(&truth);
         let mut plant = Plant::new(truth.clone(), &q0, &qd0).unwrap();
         if let Some(load) = load {
             plant.add_load(load).unwrap();
@@ -950,28 +981,32 @@ mod tests {
         let mut monitor = StabilityMonitor::new(&controller, &truth);
         let (mut tau, mut held) = (vec![0.0; truth.dof()], vec![0.0; truth.dof()]);
         let dt = 1.0 / rate;
+        let mut trace = Trace::default();
+        // The (hold, friction step) powers just after the previous update.
+        let mut opening = Power::default();
         for k in 0..=(rate as usize) {
             let (q, qd) = (plant.q().to_vec(), plant.qd().to_vec());
             held.copy_from_slice(&tau);
             controller.step(k as f64 * dt, &q, &qd, &mut tau).unwrap();
             // The period that ends now under the held torque, then the next one's start.
+            let mut closing = None;
             if k > 0 && ends {
                 let end = |m: &mut StabilityMonitor, fed: &PlantTruth<'_>| {
                     m.observe_end_of_period(&controller, fed, &held)
                 };
-                feed(
+                closing = Some(feed(
                     &mut plant,
                     &mut monitor,
                     &held,
                     &controller,
                     &mut corrupt,
                     end,
-                );
+                ));
             }
             let start = |m: &mut StabilityMonitor, fed: &PlantTruth<'_>| {
-                m.observe(&controller, fed);
+                trace.totals.push(m.observe(&controller, fed));
             };
-            feed(
+            let now = feed(
                 &mut plant,
                 &mut monitor,
                 &tau,
@@ -979,11 +1014,43 @@ mod tests {
                 &mut corrupt,
                 start,
             );
+            if k > 0 {
+                let closing = closing.unwrap_or(now);
+                trace.hold_energy += 0.5 * dt * (opening.hold + closing.hold);
+                trace.integrator_energy += 0.5 * dt * (opening.integrator + closing.integrator);
+            }
+            opening = now;
             plant.advance(&tau, dt, 2).unwrap();
         }
         let report = monitor.report();
         eprintln!("{}\n{report:?}", report.verdict());
-        report
+        (report, trace)
+    }
+
+    /// One trajectory per joint.
+    fn waves(robot: &Robot) -> Vec<Box<dyn JointTrajectory>> {
+        (0..robot.dof())
+            .map(|j| Box::new(Wave(j as f64)) as Box<dyn JointTrajectory>)
+            .collect()
+    }
+
+    /// The desired state at t = 0: positions and velocities.
+    fn start(robot: &Robot) -> (Vec<f64>, Vec<f64>) {
+        let desired: Vec<DesiredState> = (0..robot.dof())
+            .map(|j| Wave(j as f64).evaluate(0.0))
+            .collect();
+        (
+            desired.iter().map(|d| d.position).collect(),
+            desired.iter().map(|d| d.velocity).collect(),
+        )
+    }
+
+    /// The sampled loop's powers summed over the joints at one instant (W), from the data the monitor
+    /// is handed: the hold's `Σ_j e_q (τ_law - τ_plant)` and the friction step's `Σ_j e_q h B q̈`.
+    #[derive(Debug, Clone, Copy, Default)]
+    struct Power {
+        hold: f64,
+        integrator: f64,
     }
 
     /// The plant's truth under `tau`, passed through `corrupt`, handed to the monitor by `observe`.
@@ -994,15 +1061,16 @@ mod tests {
         controller: &VdcController,
         corrupt: &mut impl FnMut(Corrupted<'_>),
         observe: impl FnOnce(&mut StabilityMonitor, &PlantTruth<'_>),
-    ) {
+    ) -> Power {
         let mut qdd = vec![0.0; tau.len()];
         plant.accelerations(tau, &mut qdd).unwrap();
         let t = plant.cut_forces(&qdd).unwrap();
-        let (robot, q, qd) = (t.robot.clone(), t.q.to_vec(), t.qd.to_vec());
+        let (robot, q, mut qd) = (t.robot.clone(), t.q.to_vec(), t.qd.to_vec());
         let (mut forces, mut velocities) = (t.forces.to_vec(), t.velocities.to_vec());
         let (mut external, mut implicit) = (t.external.to_vec(), t.implicit_friction.to_vec());
         let base_acceleration = t.base_acceleration;
         corrupt(Corrupted {
+            qd: &mut qd,
             forces: &mut forces,
             velocities: &mut velocities,
             external: &mut external,
@@ -1020,6 +1088,14 @@ mod tests {
             base_acceleration,
         };
         observe(monitor, &fed);
+        let snap = controller.snapshot();
+        let mut power = Power::default();
+        for j in 0..tau.len() {
+            let e_q = snap.qd_r[j] - qd[j];
+            power.hold += e_q * (snap.tau[j] - tau[j]);
+            power.integrator += e_q * implicit.get(j).copied().unwrap_or(0.0);
+        }
+        power
     }
 
     #[test]
@@ -1039,13 +1115,131 @@ mod tests {
 
     #[test]
     fn holds_with_the_true_cut_forces() {
-        let r = certify(settings(&robot()), None, |_| {});
+        let (r, trace) = run(1000.0, settings(&robot()), None, true, |_| {});
         assert!(r.holds, "{}", r.verdict());
         assert_eq!(r.steps, 1001);
         assert!((r.control_period - 1e-3).abs() < 1e-15);
         assert_eq!(r.residual_tolerance, 3.0 * r.max_bound_change);
         assert!(r.max_gross_power > 0.0 && r.max_kinetic_error_energy > 0.0);
         assert!(r.nu_final < r.nu_initial && r.nu_max >= r.nu_initial);
+        // The summary of ν_total against the step-by-step values `observe` returned.
+        let nu = &trace.totals;
+        assert_eq!(nu.len(), 1001);
+        assert_eq!((r.nu_initial, r.nu_final), (nu[0], nu[1000]));
+        assert_eq!(
+            r.nu_max,
+            nu.iter().copied().fold(f64::NEG_INFINITY, f64::max)
+        );
+        let increases: Vec<f64> = nu.windows(2).map(|w| w[1] - w[0]).collect();
+        let largest = increases.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        let cumulative: f64 = increases.iter().map(|d| d.max(0.0)).sum();
+        // ν_total rises in some periods (the hold and the estimates' projection feed it) and falls overall.
+        assert!(
+            largest > 0.0 && cumulative > largest,
+            "{largest} {cumulative}"
+        );
+        let close = |a: f64, b: f64| (a - b).abs() <= 1e-12 * b.abs();
+        assert!(close(r.max_step_increase_absolute, largest), "{r:?}");
+        assert!(close(r.cumulative_increase_absolute, cumulative), "{r:?}");
+        let kinetic = r.max_kinetic_error_energy;
+        assert!(close(r.max_step_increase, largest / kinetic), "{r:?}");
+        assert!(close(r.cumulative_increase, cumulative / kinetic), "{r:?}");
+        // The sampled loop's energies against the trapezoid of the powers from their definition
+        // (same integrand, summed in another order: equal to round-off).
+        assert!(
+            trace.hold_energy != 0.0 && trace.integrator_energy != 0.0,
+            "{trace:?}"
+        );
+        assert!(close(r.hold_energy, trace.hold_energy), "{r:?} {trace:?}");
+        assert!(
+            close(r.integrator_energy, trace.integrator_energy),
+            "{r:?} {trace:?}"
+        );
+    }
+
+    /// A step observed twice (a sample repeated) closes no period of zero length, and a step from the
+    /// past (a restarted clock) none of negative length: neither changes the report but for the count.
+    #[test]
+    fn a_repeated_or_earlier_step_closes_no_period() {
+        let truth = robot();
+        let dt = 1e-3;
+        let observed = |repeat: bool, restart: bool| {
+            let mut controller =
+                VdcController::new(truth.clone(), settings(&truth), waves(&truth)).unwrap();
+            let (q0, qd0) = start(&truth);
+            let mut plant = Plant::new(truth.clone(), &q0, &qd0).unwrap();
+            let mut monitor = StabilityMonitor::new(&controller, &truth);
+            let mut tau = vec![0.0; truth.dof()];
+            let mut times: Vec<f64> = (0..4).map(|k| k as f64 * dt).collect();
+            if restart {
+                times.push(0.0);
+            }
+            for t in times {
+                let (q, qd) = (plant.q().to_vec(), plant.qd().to_vec());
+                controller.step(t, &q, &qd, &mut tau).unwrap();
+                for _ in 0..(1 + repeat as usize) {
+                    let start = |m: &mut StabilityMonitor, fed: &PlantTruth<'_>| {
+                        m.observe(&controller, fed);
+                    };
+                    feed(
+                        &mut plant,
+                        &mut monitor,
+                        &tau,
+                        &controller,
+                        &mut |_| {},
+                        start,
+                    );
+                }
+                plant.advance(&tau, dt, 2).unwrap();
+            }
+            monitor.report()
+        };
+        let once = observed(false, false);
+        assert!((once.control_period - dt).abs() < 1e-15, "{once:?}");
+        let twice = observed(true, false);
+        // A repeat is an increase of 0: the largest increase is at least that.
+        assert_eq!(
+            twice.max_step_increase_absolute,
+            once.max_step_increase_absolute.max(0.0)
+        );
+        let twice = StabilityReport {
+            steps: 4,
+            max_step_increase: once.max_step_increase,
+            max_step_increase_absolute: once.max_step_increase_absolute,
+            ..twice
+        };
+        assert_eq!(twice, once);
+        // The restarted step's state is new (its power may be the run's largest), its period is not.
+        let restarted = observed(false, true);
+        assert_eq!(restarted.control_period, once.control_period);
+        assert_eq!(
+            (
+                restarted.worst_subsystem.as_str(),
+                restarted.worst_residual_time
+            ),
+            (once.worst_subsystem.as_str(), once.worst_residual_time)
+        );
+        let rate = |r: &StabilityReport| r.worst_residual * r.max_gross_power;
+        assert!((rate(&restarted) - rate(&once)).abs() <= 1e-12 * rate(&once).abs());
+        assert_eq!(restarted.integrator_energy, once.integrator_energy);
+    }
+
+    /// The closure of the telescoping sum relative to the size of its terms, and absolute when there are
+    /// none (nothing moves).
+    #[test]
+    fn the_closure_is_relative_to_its_terms() {
+        let b = Balance {
+            closure: -3e-3,
+            closure_scale: 1.5,
+            ..Balance::new(2)
+        };
+        assert!((b.relative_closure() - 2e-3).abs() < 1e-18);
+        let still = Balance {
+            closure: -3e-3,
+            ..Balance::new(2)
+        };
+        assert_eq!(still.relative_closure(), 3e-3);
+        assert_eq!(Balance::new(2).relative_closure(), 0.0);
     }
 
     #[test]
@@ -1107,6 +1301,84 @@ mod tests {
         assert_eq!(r.worst_subsystem, "body arm");
     }
 
+    /// A load the controller is told of is compensated in its required forces, so the environment's flow
+    /// is `eᵀ(W - W_known)`: zero when the plant carries that load, `-eᵀ W_known` when it carries none.
+    /// Both balances close and hold.
+    #[test]
+    fn a_known_load_enters_the_balance_as_its_difference_from_the_true_one() {
+        let model = robot().model().clone();
+        let payload =
+            ExternalLoad::weight(&model, "tool", 0.5, [0.0; 3], [0.0, 0.0, -9.81]).unwrap();
+        for carried in [Some(payload), None] {
+            let (r, _) = run_with(
+                1000.0,
+                settings(&robot()),
+                carried,
+                Some(payload),
+                true,
+                |_| {},
+            );
+            assert!(r.holds, "{carried:?}: {}", r.verdict());
+        }
+    }
+
+    /// The measured velocities replaced by the required ones: no velocity error, so no virtual power at
+    /// all, while the estimates still move (the controller sees the real plant). A change of `ν` that no
+    /// power accounts for is an infinite residual; with the estimates frozen nothing changes, and the
+    /// residual is 0.
+    #[test]
+    fn without_velocity_errors_nothing_accounts_for_the_estimates() {
+        let hide = |c: Corrupted<'_>| {
+            c.velocities.copy_from_slice(&c.snapshot.velocities_r);
+            c.qd.copy_from_slice(&c.snapshot.qd_r);
+        };
+        let r = certify_at(100.0, settings(&robot()), None, true, hide);
+        assert_eq!(r.max_gross_power, 0.0, "{r:?}");
+        assert!(r.worst_residual == f64::INFINITY && !r.holds, "{r:?}");
+        let mut frozen = settings(&robot());
+        frozen.adaptive = false;
+        let r = certify_at(100.0, frozen, None, true, hide);
+        assert_eq!((r.max_gross_power, r.worst_residual), (0.0, 0.0), "{r:?}");
+        assert!(r.holds, "{}", r.verdict());
+    }
+
+    /// A frozen estimate (ρ = 0) has no parameter term, the others `(θ - θ̂)²/(2ρ)`: `ν` at the start,
+    /// on the trajectory (no velocity error), is their sum.
+    #[test]
+    fn a_frozen_estimate_has_no_parameter_term() {
+        let truth = robot();
+        let mut controller =
+            VdcController::new(truth.clone(), settings(&truth), waves(&truth)).unwrap();
+        controller.set_adaptation_gain(0, 0.0).unwrap();
+        let mut monitor = StabilityMonitor::new(&controller, &truth);
+        let (q0, qd0) = start(&truth);
+        let mut plant = Plant::new(truth.clone(), &q0, &qd0).unwrap();
+        let mut tau = vec![0.0; truth.dof()];
+        controller.step(0.0, &q0, &qd0, &mut tau).unwrap();
+        let mut nu = 0.0;
+        let observe = |m: &mut StabilityMonitor, fed: &PlantTruth<'_>| {
+            nu = m.observe(&controller, fed);
+        };
+        feed(
+            &mut plant,
+            &mut monitor,
+            &tau,
+            &controller,
+            &mut |_| {},
+            observe,
+        );
+        let theta = controller.layout().values(&truth);
+        let estimates = controller.parameters();
+        assert_eq!(estimates.rho[0], 0.0);
+        let expected: f64 = (1..theta.len())
+            .map(|k| (theta[k] - estimates.estimate[k]).powi(2) / (2.0 * estimates.rho[k]))
+            .sum();
+        assert!(
+            expected > 0.0 && (nu - expected).abs() <= 1e-12 * expected,
+            "{nu} {expected}"
+        );
+    }
+
     /// Exact estimates, frozen: the tracking error is the zero-order hold's alone, so every virtual power
     /// is of the hold's size. Each period's integral has to run to the plant just before the update and
     /// count the hold's and the implicit friction step's power: through the state after the update the
@@ -1125,6 +1397,9 @@ mod tests {
         // the hold growing from zero at each update, so the trapezoid's resolution is coarse).
         assert!(r.worst_residual < 2e-3, "{r:?}");
         assert!(r.hold_energy != 0.0 && r.integrator_energy != 0.0, "{r:?}");
+        // Without adaptation `ν` is the kinetic error energy alone, rotors included.
+        let kinetic = r.max_kinetic_error_energy;
+        assert!((r.nu_max - kinetic).abs() <= 1e-12 * kinetic, "{r:?}");
         // Measured: 8.9e-2 > 6.2e-2 through the state after each update.
         let after_the_update = certify_at(1000.0, exact(), None, false, |_| {});
         assert!(!after_the_update.holds, "{after_the_update:?}");
@@ -1141,10 +1416,8 @@ mod tests {
     #[test]
     fn subsystems_are_named_bodies_first_then_joints() {
         let robot = robot();
-        let trajectories: Vec<Box<dyn JointTrajectory>> = (0..robot.dof())
-            .map(|j| Box::new(Wave(j as f64)) as Box<dyn JointTrajectory>)
-            .collect();
-        let controller = VdcController::new(robot.clone(), settings(&robot), trajectories).unwrap();
+        let controller =
+            VdcController::new(robot.clone(), settings(&robot), waves(&robot)).unwrap();
         let monitor = StabilityMonitor::new(&controller, &robot);
         let model = robot.model();
         let bodies = model.bodies().len() - 1;
@@ -1166,10 +1439,7 @@ mod tests {
         s.bounds.upper_fraction = 0.9;
         s.gains[1].k_joint = 0.0;
         s.gains[2].k_body[4] = 0.0;
-        let trajectories: Vec<Box<dyn JointTrajectory>> = (0..robot.dof())
-            .map(|j| Box::new(Wave(j as f64)) as Box<dyn JointTrajectory>)
-            .collect();
-        let controller = VdcController::new(robot.clone(), s.clone(), trajectories).unwrap();
+        let controller = VdcController::new(robot.clone(), s.clone(), waves(&robot)).unwrap();
         let r = StabilityMonitor::new(&controller, &robot).report();
         assert!(!r.holds && !r.theta_in_bounds && !r.gains_positive);
         let outside = r.first_parameter_outside.clone().unwrap();
@@ -1186,17 +1456,41 @@ mod tests {
         // so the verdict blames the assumptions only.
         assert_eq!((r.worst_residual, r.residual_tolerance), (0.0, 0.0));
         assert!(!verdict.contains("residual"), "{verdict}");
+        // Nothing to scale by: every relative figure is 0, not 0/0.
+        assert_eq!((r.steps, r.worst_subsystem.as_str()), (0, ""));
+        assert_eq!(
+            (
+                r.max_bound_change,
+                r.max_step_increase,
+                r.cumulative_increase
+            ),
+            (0.0, 0.0, 0.0)
+        );
         s.gains[1].k_joint = 5.0;
         s.bounds.upper_fraction = 10.0;
-        let trajectories: Vec<Box<dyn JointTrajectory>> = (0..robot.dof())
-            .map(|j| Box::new(Wave(j as f64)) as Box<dyn JointTrajectory>)
-            .collect();
-        let controller = VdcController::new(robot.clone(), s, trajectories).unwrap();
+        let controller = VdcController::new(robot.clone(), s.clone(), waves(&robot)).unwrap();
         let r = StabilityMonitor::new(&controller, &robot).report();
         assert!(r.theta_in_bounds && r.parameters_outside == 0);
         assert_eq!(
             r.first_gain_not_positive.as_deref(),
             Some("joint lift: k_body[4]")
         );
+        assert!(!r.holds && r.boundary_closed, "{r:?}");
+        // Each assumption alone fails the certificate: the parameters outside their bounds only ...
+        s.gains[2].k_body[4] = 2.0;
+        s.bounds.upper_fraction = 0.9;
+        let controller = VdcController::new(robot.clone(), s.clone(), waves(&robot)).unwrap();
+        let r = StabilityMonitor::new(&controller, &robot).report();
+        assert!(!r.holds && !r.theta_in_bounds && r.gains_positive, "{r:?}");
+        // ... and nothing violated yet: a run with its assumptions met holds before its first step.
+        s.bounds.upper_fraction = 10.0;
+        let controller = VdcController::new(robot.clone(), s, waves(&robot)).unwrap();
+        let mut monitor = StabilityMonitor::new(&controller, &robot);
+        assert!(monitor.report().holds, "{:?}", monitor.report());
+        // A telescoping sum that misses by its tolerance is within it.
+        monitor.max_closure = BOUNDARY_TOLERANCE;
+        assert!(monitor.report().boundary_closed && monitor.report().holds);
+        monitor.max_closure = 2.0 * BOUNDARY_TOLERANCE;
+        assert!(!monitor.report().boundary_closed && !monitor.report().holds);
     }
 }
