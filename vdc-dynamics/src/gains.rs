@@ -802,10 +802,17 @@ mod tests {
     use vdc_graph::{Inertial, JointSpec, Model, RobotBuilder};
 
     fn rod_robot() -> Robot {
-        let urdf = r#"<robot name="r"><link name="base"/>
-          <link name="rod"><inertial><mass value="2"/><inertia ixx="0.1" ixy="0" ixz="0" iyy="0.5" iyz="0" izz="0.5"/></inertial></link>
-          <joint name="j" type="continuous"><parent link="base"/><child link="rod"/><axis xyz="0 0 1"/></joint></robot>"#;
-        Robot::new(Model::from_urdf_str(urdf, "<string>").unwrap())
+        rod_of_mass(2.0)
+    }
+
+    /// A rod of `mass` kg with moments 0.1, 0.5, 0.5 kg·m² about its frame, turning about z.
+    fn rod_of_mass(mass: f64) -> Robot {
+        let urdf = format!(
+            r#"<robot name="r"><link name="base"/>
+          <link name="rod"><inertial><mass value="{mass}"/><inertia ixx="0.1" ixy="0" ixz="0" iyy="0.5" iyz="0" izz="0.5"/></inertial></link>
+          <joint name="j" type="continuous"><parent link="base"/><child link="rod"/><axis xyz="0 0 1"/></joint></robot>"#
+        );
+        Robot::new(Model::from_urdf_str(&urdf, "<string>").unwrap())
             .with_actuators(Actuator::with_armature(1.5))
             .unwrap()
     }
@@ -1225,8 +1232,8 @@ mod tests {
         assert!(0.25 * 20.0 < a && a < 0.25 * 10_000.0, "{a}");
     }
 
-    /// The ρ rule by hand on the rod (2 kg, tr I_O = 1.1 kg·m², so L² = 1.1 / (2 · 2) m²) with friction:
-    /// β = 60/s, λ = 5/s, so v = 0.1 · 5 = 0.5 and the damping `b + k_c / v` = 0.2 + 0.5 / 0.5.
+    /// The ρ rule by hand on a rod (3 kg, tr I_O = 1.1 kg·m², so L² = 1.1 / (2 · 3) m²) with friction:
+    /// β = 60/s, λ = 4/s, so v = 0.1 · 4 = 0.4 and the damping `b + k_c / v` = 0.2 + 0.5 / 0.4.
     #[test]
     fn adaptation_gains_by_hand() {
         let actuator = Actuator {
@@ -1235,16 +1242,16 @@ mod tests {
             viscous: 0.2,
             coulomb_smoothing: 0.01,
         };
-        let robot = rod_robot().with_actuators(actuator).unwrap();
+        let robot = rod_of_mass(3.0).with_actuators(actuator).unwrap();
         let d = 2.0; // I_zz 0.5 + rotor 1.5
-        let (beta2, l2) = (3600.0, 1.1 / 4.0);
+        let (beta2, l2) = (3600.0, 1.1 / 6.0);
         let layout = ParameterLayout::new(Parameterization::Zhu13, 1, true);
         let close = |x: f64, y: f64| (x - y).abs() <= 1e-12 * y.abs();
         for (gravity, a_g) in [([0.0, 0.0, -9.81], 9.81), ([0.0, 0.3, 0.4], 1.0)] {
             let robot = robot.clone().with_gravity(gravity).unwrap();
-            let rho = adaptation_gains(&robot, &[d], 5.0, 60.0, Parameterization::Zhu13, true);
+            let rho = adaptation_gains(&robot, &[d], 4.0, 60.0, Parameterization::Zhu13, true);
             assert_eq!(rho.len(), layout.len());
-            let mass = beta2 * 2.0 / (a_g * a_g);
+            let mass = beta2 * 3.0 / (a_g * a_g);
             assert!(close(rho[layout.mass(0)], mass), "{rho:?}");
             for i in layout.first_moment(0) {
                 assert!(close(rho[i], mass * l2), "{rho:?}");
@@ -1252,28 +1259,35 @@ mod tests {
             for i in layout.inertia(0) {
                 assert!(close(rho[i], mass * l2 * l2), "{rho:?}");
             }
-            let base = beta2 * d + 60.0 * (0.2 + 0.5 / 0.5);
+            // Regressor sizes λ v = 1.6 rad/s² (rotor inertia), 1 (Coulomb), v = 0.4 rad/s (viscous).
+            let base = beta2 * d + 60.0 * (0.2 + 0.5 / 0.4);
             assert!(
-                close(rho[layout.rotor_inertia(0)], base / (2.5 * 2.5)),
+                close(rho[layout.rotor_inertia(0)], base / (1.6 * 1.6)),
                 "{rho:?}"
             );
             assert!(close(rho[layout.coulomb(0)], base), "{rho:?}");
             assert!(
-                close(rho[layout.viscous(0).unwrap()], base / 0.25),
+                close(rho[layout.viscous(0).unwrap()], base / (0.4 * 0.4)),
                 "{rho:?}"
             );
         }
-        // A massless link adapts nothing of its own; its joint's rates follow its armature alone.
+        // A massless link, even with moments, adapts nothing of its own; its joint's rates follow its
+        // armature alone.
+        let spinner = Inertial {
+            mass: 0.0,
+            inertia: nalgebra::Matrix3::from_diagonal(&Vector3::new(0.2, 0.2, 0.3)),
+            ..Inertial::zero()
+        };
         let massless = RobotBuilder::new("m")
             .link("base")
-            .link("sensor")
-            .revolute("j", "base", "sensor", JointSpec::new())
+            .body("spinner", spinner)
+            .revolute("j", "base", "spinner", JointSpec::new())
             .build()
             .unwrap();
         let robot = Robot::new(massless)
             .with_actuators(Actuator::with_armature(0.2))
             .unwrap();
-        let rho = adaptation_gains(&robot, &[0.2], 5.0, 60.0, Parameterization::Zhu13, false);
+        let rho = adaptation_gains(&robot, &[0.2], 4.0, 60.0, Parameterization::Zhu13, false);
         let layout = ParameterLayout::new(Parameterization::Zhu13, 1, false);
         assert!(layout.body(0).all(|i| rho[i] == 0.0), "{rho:?}");
         assert!(close(rho[layout.coulomb(0)], beta2 * 0.2), "{rho:?}");

@@ -82,6 +82,17 @@ pub fn residual_tolerance(max_bound_change: f64) -> f64 {
     RESIDUAL_TOLERANCE_FACTOR * max_bound_change
 }
 
+/// The larger of a running maximum and a new value, where a value that is not a number wins and stays:
+/// a balance fed non-finite values must fail the certificate, not drop out of it (`f64::max` ignores
+/// NaN).
+fn larger(maximum: f64, value: f64) -> f64 {
+    if maximum.is_nan() || value.is_nan() {
+        f64::NAN
+    } else {
+        maximum.max(value)
+    }
+}
+
 /// A true parameter outside the controller's adaptation bounds.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ParameterOutside {
@@ -108,6 +119,8 @@ pub struct StabilityReport {
     /// Largest `ν_total` seen (J).
     pub nu_max: f64,
     /// The subsystem with the largest residual: `body <link>` or `joint <joint>` (empty before two steps).
+    /// Among equal residuals the first in subsystem order and the earliest; a residual that is not a
+    /// number (a balance fed non-finite values) is larger than any, and the first such is kept.
     pub worst_subsystem: String,
     /// Its residual rate `r / Δt` relative to [`StabilityReport::max_gross_power`] (dimensionless,
     /// positive = the inequality violated).
@@ -178,7 +191,7 @@ impl StabilityReport {
             );
         }
         let mut reasons = Vec::new();
-        if self.worst_residual > self.residual_tolerance {
+        if self.worst_residual > self.residual_tolerance || self.worst_residual.is_nan() {
             reasons.push(format!(
                 "at subsystem {}, t = {:.3} s (residual {:.2e} > tolerance {:.2e})",
                 self.worst_subsystem,
@@ -443,7 +456,7 @@ impl StabilityMonitor {
         let mut end = std::mem::take(&mut self.end);
         self.balance_into(&mut end, controller, truth, Some(held));
         self.max_gross = self.max_gross.max(end.gross);
-        self.max_closure = self.max_closure.max(end.relative_closure());
+        self.max_closure = larger(self.max_closure, end.relative_closure());
         self.end = end;
         self.end_observed = self.steps > 0;
     }
@@ -458,7 +471,7 @@ impl StabilityMonitor {
         let nu = self.current.total();
         self.max_kinetic = self.max_kinetic.max(self.current.kinetic);
         self.max_gross = self.max_gross.max(self.current.gross);
-        self.max_closure = self.max_closure.max(self.current.relative_closure());
+        self.max_closure = larger(self.max_closure, self.current.relative_closure());
         if self.steps == 0 {
             self.nu_initial = nu;
             self.nu_max = nu;
@@ -499,7 +512,7 @@ impl StabilityMonitor {
             self.max_bound_change = self
                 .max_bound_change
                 .max((after.bound[i] - before.bound[i]).abs());
-            if rate > self.worst_rate {
+            if rate > self.worst_rate || (rate.is_nan() && !self.worst_rate.is_nan()) {
                 self.worst_rate = rate;
                 self.worst_subsystem = Some(i);
                 self.worst_time = before.time;
@@ -1340,6 +1353,37 @@ mod tests {
         let r = certify_at(100.0, frozen, None, true, hide);
         assert_eq!((r.max_gross_power, r.worst_residual), (0.0, 0.0), "{r:?}");
         assert!(r.holds, "{}", r.verdict());
+        // Every residual is 0: among equals the first subsystem, in the first period, is named.
+        assert_eq!(
+            (r.worst_subsystem.as_str(), r.worst_residual_time),
+            ("body torso", 0.0)
+        );
+    }
+
+    /// One step's balance fed a velocity that is not a number: the certificate fails there and says
+    /// so, although every other step is sound.
+    #[test]
+    fn a_balance_that_is_not_a_number_fails() {
+        let arm = robot().model().joints()[1].child_body;
+        let r = certify_at(100.0, settings(&robot()), None, true, |c| {
+            if (c.snapshot.time - 0.1).abs() < 1e-9 {
+                c.velocities[arm][0] = f64::NAN;
+            }
+        });
+        assert!(
+            !r.holds && r.worst_residual.is_nan() && r.boundary_mismatch.is_nan(),
+            "{r:?}"
+        );
+        // The period that ends at the corrupted step is the first to see it.
+        assert_eq!(r.worst_subsystem, "body arm");
+        assert!((r.worst_residual_time - 0.09).abs() < 1e-12, "{r:?}");
+        let verdict = r.verdict();
+        assert!(
+            verdict
+                .starts_with("certificate fails at subsystem body arm, t = 0.090 s (residual NaN")
+                && verdict.contains("telescoping"),
+            "{verdict}"
+        );
     }
 
     /// A frozen estimate (ρ = 0) has no parameter term, the others `(θ - θ̂)²/(2ρ)`: `ν` at the start,
@@ -1492,5 +1536,124 @@ mod tests {
         assert!(monitor.report().boundary_closed && monitor.report().holds);
         monitor.max_closure = 2.0 * BOUNDARY_TOLERANCE;
         assert!(!monitor.report().boundary_closed && !monitor.report().holds);
+    }
+
+    /// The end of a period counts only for the step it was observed for. Observed at 2Δt (from a twin
+    /// controller stepped to 2Δt), then followed by steps at Δt and at 2Δt without an end of their own,
+    /// it is stale: the last period closes on the state after its update, as if it had never been
+    /// observed (no hold power, the same residual).
+    #[test]
+    fn a_stale_end_of_period_is_not_used() {
+        let truth = robot();
+        let dt = 1e-3;
+        let (q0, qd0) = start(&truth);
+        let observed = |stale: bool| {
+            let new =
+                || VdcController::new(truth.clone(), settings(&truth), waves(&truth)).unwrap();
+            let (mut controller, mut twin) = (new(), new());
+            let mut plant = Plant::new(truth.clone(), &q0, &qd0).unwrap();
+            let mut monitor = StabilityMonitor::new(&controller, &truth);
+            let (mut tau, held) = (vec![0.0; truth.dof()], vec![0.0; truth.dof()]);
+            for k in 0..3 {
+                let (q, qd) = (plant.q().to_vec(), plant.qd().to_vec());
+                if stale && k == 1 {
+                    twin.step(0.0, &q0, &qd0, &mut tau).unwrap();
+                    twin.step(2.0 * dt, &q, &qd, &mut tau).unwrap();
+                    let end = |m: &mut StabilityMonitor, fed: &PlantTruth<'_>| {
+                        m.observe_end_of_period(&twin, fed, &held)
+                    };
+                    feed(&mut plant, &mut monitor, &held, &twin, &mut |_| {}, end);
+                }
+                controller.step(k as f64 * dt, &q, &qd, &mut tau).unwrap();
+                let start = |m: &mut StabilityMonitor, fed: &PlantTruth<'_>| {
+                    m.observe(&controller, fed);
+                };
+                feed(
+                    &mut plant,
+                    &mut monitor,
+                    &tau,
+                    &controller,
+                    &mut |_| {},
+                    start,
+                );
+                plant.advance(&tau, dt, 2).unwrap();
+            }
+            monitor.report()
+        };
+        let (clean, stale) = (observed(false), observed(true));
+        assert_eq!((clean.hold_energy, stale.hold_energy), (0.0, 0.0));
+        assert_eq!(stale.integrator_energy, clean.integrator_energy);
+        assert_eq!(stale.worst_residual_time, clean.worst_residual_time);
+        // The stale end's gross power may be the largest seen: compare the rates, not their ratios.
+        let rate = |r: &StabilityReport| r.worst_residual * r.max_gross_power;
+        assert!((rate(&stale) - rate(&clean)).abs() <= 1e-12 * rate(&clean).abs());
+    }
+
+    /// The environment's flow at a loaded body, `p = eᵀ(W - W_known)`, by its definition: a driving cut of
+    /// the body (its bound loses `p`), `|p|` in the gross power and `|e| (|W| + |W_known|)` in the
+    /// closure's scale. One step off the trajectory, the same snapshot and state fed three times: with
+    /// no load in view, with the load the controller is not told of, and with it told.
+    #[test]
+    fn the_environment_enters_the_balance_by_its_definition() {
+        let truth = robot();
+        let model = truth.model().clone();
+        let payload =
+            ExternalLoad::weight(&model, "tool", 0.5, [0.0; 3], [0.0, 0.0, -9.81]).unwrap();
+        let arm = model.joints()[1].child_body;
+        let mut controller =
+            VdcController::new(truth.clone(), settings(&truth), waves(&truth)).unwrap();
+        let (q0, qd0) = start(&truth);
+        let q: Vec<f64> = q0.iter().map(|x| x + 0.05).collect();
+        let qd: Vec<f64> = qd0.iter().map(|x| x - 0.1).collect();
+        let mut plant = Plant::new(truth.clone(), &q, &qd).unwrap();
+        plant.add_load(payload).unwrap();
+        let mut tau = vec![0.0; truth.dof()];
+        controller.step(0.0, &q, &qd, &mut tau).unwrap();
+        let mut balance = |controller: &VdcController, shown: bool| {
+            let mut monitor = StabilityMonitor::new(controller, &truth);
+            let (mut wrench, mut velocity) = (SpatialVector::zeros(), SpatialVector::zeros());
+            let mut look = |c: Corrupted<'_>| {
+                (wrench, velocity) = (c.external[arm], c.velocities[arm]);
+                if !shown {
+                    c.external.clear();
+                }
+            };
+            let observe = |m: &mut StabilityMonitor, fed: &PlantTruth<'_>| {
+                m.observe(controller, fed);
+            };
+            feed(
+                &mut plant,
+                &mut monitor,
+                &tau,
+                controller,
+                &mut look,
+                observe,
+            );
+            (monitor.current.clone(), wrench, velocity)
+        };
+        controller.clear_known_loads();
+        let (bare, _, _) = balance(&controller, false);
+        let (unknown, w, v) = balance(&controller, true);
+        controller.add_known_load(payload).unwrap();
+        let (known, _, _) = balance(&controller, true);
+        let e = controller.snapshot().velocities_r[arm] - v;
+        let p = e.dot(&w);
+        assert!(w.norm() > 1.0 && p.abs() > 1e-3, "{w:?} {e:?}");
+        let close = |x: f64, y: f64| x.is_finite() && (x - y).abs() <= 1e-12 * (x.abs() + y.abs());
+        for b in 0..bare.bound.len() {
+            let expected = bare.bound[b] - if b == arm - 1 { p } else { 0.0 };
+            assert!(
+                close(unknown.bound[b], expected),
+                "{b}: {unknown:?} {bare:?} {p}"
+            );
+        }
+        assert!(
+            close(unknown.gross, bare.gross + p.abs()),
+            "{unknown:?} {bare:?}"
+        );
+        let scale = e.norm() * w.norm();
+        assert!(close(unknown.closure_scale, bare.closure_scale + scale));
+        // Told of it, the controller's known wrench is the true one: no flow, twice the scale.
+        assert!(close(known.closure_scale, bare.closure_scale + 2.0 * scale));
     }
 }
