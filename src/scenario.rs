@@ -221,6 +221,36 @@ pub struct Scenario {
 }
 
 impl Scenario {
+    /// The controller and the plant of this scenario's closed loop, as `vdc simulate` runs them — one
+    /// construction for the command line and the Python package: the controller on
+    /// [`Scenario::controller_robot`] with the ρ weights, a free-flying base ([`Scenario::fly_base`]) and
+    /// the tasks in space; the plant at the initial state with the payloads, on a floating base when
+    /// `[base]` asks. The trajectories and tasks move out of the scenario into the controller.
+    pub fn closed_loop(
+        &mut self,
+    ) -> Result<(vdc_dynamics::VdcController, vdc_dynamics::Plant), vdc_dynamics::DynamicsError>
+    {
+        let mut controller = vdc_dynamics::VdcController::new(
+            self.controller_robot(),
+            self.controller.clone(),
+            std::mem::take(&mut self.trajectories),
+        )?;
+        self.apply_rho_weights(&mut controller)?;
+        self.fly_base(&mut controller)?;
+        for task in std::mem::take(&mut self.tasks) {
+            controller.add_task(task, &self.initial_q)?;
+        }
+        let mut plant =
+            vdc_dynamics::Plant::new(self.plant.clone(), &self.initial_q, &self.initial_qd)?;
+        for payload in &self.payloads {
+            plant.add_payload(payload.clone())?;
+        }
+        if self.base.is_floating() {
+            plant = plant.with_floating_base(&self.base.initial)?;
+        }
+        Ok((controller, plant))
+    }
+
     /// The controller's model of the plant: the plant's inertias and actuators (the nominal values the
     /// estimates and bounds follow from) with the controller's gravity.
     pub fn controller_robot(&self) -> Robot {

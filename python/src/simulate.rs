@@ -7,7 +7,8 @@ use std::time::Instant;
 use numpy::{PyArray1, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use vdc::prelude::{Plant, Scenario, StepRecord, VdcController, simulate as run_closed_loop};
+use vdc::prelude::{Scenario, StepRecord, simulate as run_closed_loop};
+use vdc::report::base::base_json;
 use vdc::report::run::{RunRecorder, summary_json};
 
 use crate::convert::{self, check};
@@ -93,21 +94,19 @@ pub fn simulate<'py>(
     scenario.simulation.certify = certificate;
     let model = scenario.plant.model().clone();
     let periods = scenario.simulation.periods();
-    let mut controller = check(VdcController::new(
-        scenario.plant.clone(),
-        scenario.controller.clone(),
-        std::mem::take(&mut scenario.trajectories),
-    ))?;
-    check(scenario.apply_rho_weights(&mut controller))?;
-    let mut plant = check(Plant::new(
-        scenario.plant.clone(),
-        &scenario.initial_q,
-        &scenario.initial_qd,
-    ))?;
+    // The same closed loop as `vdc simulate`: the controller's gravity, a free-flying or free-floating
+    // base, the tasks in space and the payloads all come from the scenario.
+    let (mut controller, mut plant) = check(scenario.closed_loop())?;
+    let floating = scenario.base.is_floating();
+    let tasks: Vec<String> = controller
+        .tasks()
+        .iter()
+        .map(|t| t.name().to_string())
+        .collect();
     let mut recorder = match &out {
         Some(dir) => {
-            let recorder =
-                RunRecorder::new(dir, &model, periods).map_err(|e| output_error(dir, e))?;
+            let recorder = RunRecorder::for_run(dir, &model, periods, floating, tasks)
+                .map_err(|e| output_error(dir, e))?;
             Some(if figures {
                 recorder
             } else {
@@ -147,7 +146,7 @@ pub fn simulate<'py>(
             recorder.flush().map_err(|e| output_error(&csv, e))?;
         }
     }
-    let document = summary_json(
+    let mut document = summary_json(
         &model,
         &scenario.name,
         &scenario.simulation,
@@ -155,6 +154,12 @@ pub fn simulate<'py>(
         &summary,
         wall_time,
     );
+    if let Some(base) = &summary.base {
+        document["base"] = base_json(scenario.base.mode.name(), base);
+    }
+    if let Some(tasks) = recorder.as_ref().and_then(RunRecorder::tasks_json) {
+        document["tasks"] = tasks;
+    }
     if let Some(dir) = &out {
         let path = dir.join("summary.json");
         let text = serde_json::to_string_pretty(&document).map_err(|e| output_error(&path, e))?;

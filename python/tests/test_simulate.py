@@ -61,3 +61,33 @@ def test_simulate_non_adaptive_and_without_certificate(tmp_path):
     run = vdc.simulate(short_paper_scenario(tmp_path, 0.2), adaptive=False, certificate=False)
     assert run["nu_total"] is None
     assert run["summary"]["adaptive"] is False
+
+
+def short_scenario(tmp_path, robot_dir, file, duration):
+    text = (ROBOTS / robot_dir / file).read_text()
+    robot = (ROBOTS / robot_dir / "robot.urdf").as_posix()
+    text = text.replace('robot = "robot.urdf"', f'robot = "{robot}"')
+    text = text.replace("duration = 20.0", f"duration = {duration}")
+    path = tmp_path / file
+    path.write_text(text)
+    return path
+
+
+def test_simulate_runs_the_scenarios_base_as_the_command_line_does(tmp_path):
+    # The paper's robot free-floating: the base turns while momentum is kept (the same closed loop as
+    # `vdc simulate`, not a base welded to the world).
+    run = vdc.simulate(short_scenario(tmp_path, "dual_arm_3link", "space.toml", 1.0), out=tmp_path / "space",
+                       figures=False)
+    base = run["summary"]["base"]
+    assert base["mode"] == "free-floating"
+    assert base["max_attitude_change_rad"] > 1e-3, base
+    assert base["momentum"]["relative_drift"] < 1e-8, base["momentum"]
+    assert json.loads((tmp_path / "space" / "summary.json").read_text()) == run["summary"]
+    with open(tmp_path / "space" / "trajectory.csv", newline="") as f:
+        header = next(csv.reader(f))
+    assert any(column.startswith("base.") for column in header), header
+    # The quad arm free-flying: the thrusters hold the base's pose.
+    run = vdc.simulate(short_scenario(tmp_path, "quad_arm_torso", "free_flying.toml", 0.2), figures=False)
+    base = run["summary"]["base"]
+    assert base["mode"] == "free-flying"
+    assert base["max_position_error_m"] < 1e-3, base

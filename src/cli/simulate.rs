@@ -53,16 +53,7 @@ pub fn run(args: &SimulateArgs) -> Result<(), CliError> {
         eprintln!("warning: {w}");
     }
     let adaptive = scenario.controller.adaptive;
-    let mut controller = VdcController::new(
-        scenario.controller_robot(),
-        scenario.controller.clone(),
-        std::mem::take(&mut scenario.trajectories),
-    )?;
-    scenario.apply_rho_weights(&mut controller)?;
-    scenario.fly_base(&mut controller)?;
-    for task in std::mem::take(&mut scenario.tasks) {
-        controller.add_task(task, &scenario.initial_q)?;
-    }
+    let (mut controller, mut plant) = scenario.closed_loop()?;
     for (joint, armature) in &scenario.armature_floors {
         eprintln!(
             "note: {}: joint '{joint}' moves no inertia at the initial configuration: given an armature of {armature:.3e} (plant and controller model)",
@@ -70,19 +61,8 @@ pub fn run(args: &SimulateArgs) -> Result<(), CliError> {
         );
     }
     warn_about_velocity_loop(&scenario)?;
-    let mut plant = Plant::new(
-        scenario.plant.clone(),
-        &scenario.initial_q,
-        &scenario.initial_qd,
-    )?;
-    for payload in &scenario.payloads {
-        plant.add_payload(payload.clone())?;
-    }
     if !args.no_plots {
         check_figures(&model)?;
-    }
-    if scenario.base.is_floating() {
-        plant = plant.with_floating_base(&scenario.base.initial)?;
     }
     let folder = ResultsFolder::prepare(&args.out, args.force)?;
     let recorded = record_run(
