@@ -233,21 +233,12 @@ impl Plant {
 
     /// The base acceleration at the current state under `tau` and the held wrench (the IMU reading).
     pub(super) fn update_base_acceleration(&mut self, tau: &[f64]) -> Result<(), DynamicsError> {
-        let Some(base) = self.floating.as_mut() else {
-            return Ok(());
-        };
-        let state = base.state();
-        floating_forward_dynamics(
-            &self.robot,
-            &mut base.ws,
-            &state,
-            &self.q,
-            &self.qd,
-            &base.wrench,
-            tau,
-            &mut base.acceleration,
-            &mut self.scratch,
-        )
+        // The joint accelerations land in the scratch buffer, taken out for the call (no allocation: an
+        // empty Vec stands in meanwhile).
+        let mut scratch = std::mem::take(&mut self.scratch);
+        let result = self.floating_accelerations(tau, &mut scratch);
+        self.scratch = scratch;
+        result
     }
 
     /// The system's momentum now, in the world frame (`None` for a fixed base): total linear momentum,
