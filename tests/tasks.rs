@@ -2,7 +2,8 @@
 //! another holds its pose (adaptive from half the parameters, gravity on, 1 kHz) and the certificate
 //! holds; an arm driven out through its stretched, singular configuration and back stays finite, keeps
 //! its joint rates bounded and recovers; the same table tracks on robots it was not written for (Panda,
-//! Romeo, TIAGo) with the default gains; bad task tables are errors naming the key and its line.
+//! Romeo, TIAGo) with the default gains; a run draws each task's paths and pose errors; bad task tables
+//! are errors naming the key and its line.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -241,6 +242,122 @@ fn an_arm_driven_through_its_stretched_singularity_stays_bounded_and_recovers() 
     assert!(m.max_rate < 16.0, "{m:?}");
     // Recovered: 2 s after the target is back in reach. Measured 1.0e-4 (m + rad); tolerance 3e-4.
     assert!(m.error_recovered < 3e-4, "{m:?}");
+}
+
+/// The circle scenario with `edit` applied to its text, written into `dir` as `name.toml` with the robot's
+/// path made absolute; returns its path.
+fn write_edited(dir: &Path, name: &str, edit: impl Fn(&str) -> String) -> PathBuf {
+    let text = std::fs::read_to_string(circle_scenario()).unwrap();
+    let text = edit(&text).replace(
+        "robot = \"robot.urdf\"",
+        &format!(
+            "robot = {:?}",
+            root()
+                .join("robots/quad_arm_torso/robot.urdf")
+                .display()
+                .to_string()
+        ),
+    );
+    let path = dir.join(format!("{name}.toml"));
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+/// `vdc simulate SCENARIO --out OUT` plus `extra`; its standard output, once it succeeded.
+fn simulate_ok(scenario: &Path, out: &Path, extra: &[&str]) -> String {
+    let run = Command::new(env!("CARGO_BIN_EXE_vdc"))
+        .args(["simulate", scenario.to_str().unwrap(), "--out"])
+        .arg(out)
+        .args(extra)
+        .output()
+        .unwrap();
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    String::from_utf8_lossy(&run.stdout).into_owned()
+}
+
+/// The header and the rows of numbers of `trajectory.csv` in `out`.
+fn read_csv(out: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
+    let csv = std::fs::read_to_string(out.join("trajectory.csv")).unwrap();
+    let mut lines = csv.lines();
+    let header = lines
+        .next()
+        .unwrap()
+        .split(',')
+        .map(str::to_string)
+        .collect();
+    let rows = lines
+        .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+        .collect();
+    (header, rows)
+}
+
+#[test]
+fn a_run_draws_each_tasks_paths_and_pose_errors() {
+    let dir = scratch("figures");
+    let scenario = write_edited(&dir, "short", |t| {
+        t.replace("duration = 10.0", "duration = 0.4")
+    });
+    let out = dir.join("out");
+    simulate_ok(&scenario, &out, &[]);
+    for task in ["arm1", "arm2"] {
+        let paths = std::fs::read_to_string(out.join(format!("task_paths_{task}.svg"))).unwrap();
+        for plane in ["x–y", "x–z", "y–z"] {
+            let title = format!("task {task}: path in the world {plane} plane");
+            assert!(paths.contains(&title), "{task}: no panel {title:?}");
+        }
+        assert!(
+            paths.contains(&format!("{task} desired")) && paths.contains(&format!("{task} actual"))
+        );
+        let errors = std::fs::read_to_string(out.join(format!("task_errors_{task}.svg"))).unwrap();
+        assert!(
+            errors.contains(&format!("task {task}: position error p_d − p")),
+            "{task}"
+        );
+        assert!(
+            errors.contains(&format!("task {task}: orientation error log(R_d Rᵀ)")),
+            "{task}"
+        );
+        for stem in [format!("task_paths_{task}"), format!("task_errors_{task}")] {
+            let png = std::fs::read(out.join(format!("{stem}.png"))).unwrap();
+            assert!(
+                png.starts_with(b"\x89PNG") && png.len() > 10_000,
+                "{stem}: {} bytes",
+                png.len()
+            );
+            // Curves, not only axes: the moving hand's path has many points (the held one's too: its
+            // actual path wanders by round-off, which the axes' padding still spreads).
+            let svg = std::fs::read_to_string(out.join(format!("{stem}.svg"))).unwrap();
+            assert!(
+                svg.matches("<polyline").count() >= 4,
+                "{stem}: too few curves"
+            );
+        }
+    }
+    // The CSV's orientation errors are the summary's: the largest norm over the second half.
+    let (header, rows) = read_csv(&out);
+    let header: Vec<&str> = header.iter().map(String::as_str).collect();
+    let e: Vec<Vec<f64>> = ["x", "y", "z"]
+        .iter()
+        .map(|a| column(&header, &rows, &format!("arm1.orientation_error_{a}")))
+        .collect();
+    let tail = rows.len() / 2;
+    let largest = (tail..rows.len())
+        .map(|k| (e[0][k].powi(2) + e[1][k].powi(2) + e[2][k].powi(2)).sqrt())
+        .fold(0.0, f64::max);
+    let summary: Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let reported = summary["tasks"]["arm1"]["max_orientation_error_tail_rad"]
+        .as_f64()
+        .unwrap();
+    assert!(
+        largest > 0.0 && (largest - reported).abs() <= 1e-12 * reported,
+        "{largest} vs {reported}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
 }
 
 /// A copy of the circle scenario with `edit` applied to its text, in a folder of its own (the robot's path

@@ -1,6 +1,6 @@
 //! What a simulation run leaves behind: `trajectory.csv` (streamed while the run goes), `summary.json`, and
-//! the figures — per arm the joint tracking curves, the tracking errors and the parameter estimates, and
-//! the end-effector paths of all arms.
+//! the figures — per arm the joint tracking curves, the tracking errors and the parameter estimates, the
+//! end-effector paths of all arms, and per task in space its paths and pose errors.
 
 use std::fs::File;
 use std::io::{BufWriter, Write};
@@ -26,9 +26,9 @@ const MAX_PLOT_NUMBERS: usize = 1 << 24;
 
 /// Control steps between two plot samples of a run of `steps` steps: at most [`MAX_PLOT_SAMPLES`] per
 /// series and at most [`MAX_PLOT_NUMBERS`] in all, a sample holding the time, 5 numbers per joint (`q`,
-/// `q_d` and three estimates) and 4 per arm (the tip's actual and desired x, y).
-fn plot_stride(steps: usize, joints: usize, arms: usize) -> usize {
-    let per_sample = 1 + 5 * joints + 4 * arms;
+/// `q_d` and three estimates), 4 per arm (the tip's actual and desired x, y) and `extra` more (the tasks').
+fn plot_stride(steps: usize, joints: usize, arms: usize, extra: usize) -> usize {
+    let per_sample = 1 + 5 * joints + 4 * arms + extra;
     let samples = (MAX_PLOT_NUMBERS / per_sample).clamp(2, MAX_PLOT_SAMPLES);
     steps.div_ceil(samples).max(1)
 }
@@ -276,7 +276,7 @@ impl RunRecorder {
             model: model.clone(),
             groups,
             csv: CsvWriter::start(csv, 1 + 5 * n + base_columns + task_columns),
-            stride: plot_stride(periods + 1, n, arms),
+            stride: plot_stride(periods + 1, n, arms, tasks::PLOT_NUMBERS * task_names.len()),
             figures: true,
             time: Vec::new(),
             q: vec![Vec::new(); n],
@@ -322,6 +322,7 @@ impl RunRecorder {
             return Ok(());
         }
         self.time.push(r.time);
+        self.tasks.sample(r.controller);
         if let (Some(trace), Some(state)) = (self.base.as_mut(), &r.base) {
             trace.push(state, r.controller.base_control().map(|c| &c.target));
         }
@@ -387,6 +388,10 @@ impl RunRecorder {
             trace.write(&self.out_dir, &self.time)?;
             stems.push("base_motion".to_string());
         }
+        stems.extend(
+            self.tasks
+                .write_figures(&self.out_dir, &self.time, controller)?,
+        );
         Ok(stems)
     }
 
@@ -646,13 +651,13 @@ mod tests {
     #[test]
     fn plot_samples_are_bounded_per_series_and_in_all() {
         // Small robots keep every step up to 20 000, then every other one.
-        assert_eq!(plot_stride(1_001, 6, 2), 1);
-        assert_eq!(plot_stride(20_001, 6, 2), 2);
-        for joints in [1, 6, 1_000, 20_000, 1_000_000] {
+        assert_eq!(plot_stride(1_001, 6, 2, 0), 1);
+        assert_eq!(plot_stride(20_001, 6, 2, 0), 2);
+        for (joints, extra) in [(1, 0), (6, 18), (1_000, 0), (20_000, 9), (1_000_000, 0)] {
             for steps in [1, 1_001, 100_001, 10_000_001] {
-                let stride = plot_stride(steps, joints, 1);
+                let stride = plot_stride(steps, joints, 1, extra);
                 let samples = kept(steps, stride);
-                let numbers = samples * (1 + 5 * joints + 4);
+                let numbers = samples * (1 + 5 * joints + 4 + extra);
                 assert!(
                     samples <= MAX_PLOT_SAMPLES,
                     "{joints} joints, {steps} steps"
@@ -662,7 +667,8 @@ mod tests {
                     "{joints} joints, {steps} steps: {numbers} numbers"
                 );
                 // Never coarser than needed: half the allowed samples at least (or every step).
-                let allowed = (MAX_PLOT_NUMBERS / (5 + 5 * joints)).clamp(2, MAX_PLOT_SAMPLES);
+                let allowed =
+                    (MAX_PLOT_NUMBERS / (5 + 5 * joints + extra)).clamp(2, MAX_PLOT_SAMPLES);
                 assert!(
                     samples >= steps.min(allowed / 2),
                     "{joints} joints, {steps} steps"
@@ -670,7 +676,7 @@ mod tests {
             }
         }
         // The 20 000-joint chain of the documentation: 167 samples per series.
-        assert_eq!(kept(100_001, plot_stride(100_001, 20_000, 1)), 167);
+        assert_eq!(kept(100_001, plot_stride(100_001, 20_000, 1, 0)), 167);
     }
 
     #[test]
