@@ -138,6 +138,41 @@ pub fn floating_forward_dynamics(
     base_acceleration: &mut SpatialVector,
     qdd: &mut [f64],
 ) -> Result<(), DynamicsError> {
+    floating_forward_dynamics_implicit(
+        robot,
+        ws,
+        base,
+        q,
+        qd,
+        base_wrench,
+        tau,
+        0.0,
+        base_acceleration,
+        qdd,
+    )
+}
+
+/// [`floating_forward_dynamics`] with the joint friction treated linearly implicitly over a step of
+/// length `h` (s), exactly as the fixed base's
+/// [`forward_dynamics_implicit`](crate::forward_dynamics::forward_dynamics_implicit) and by the same
+/// articulated-body passes: the accelerations solve `(M + h B) [a_0; q̈] = [F; τ - f(q̇)] - c`, where
+/// `B = diag(0₆, f(q̇)/q̇)` has the secant slope of each joint's friction law on the joints' rows and
+/// nothing on the base's six. The term acts as an armature (an effort between a joint's parent and
+/// child), so the base rows — the momentum balance `Σ F_ext = d/dt P` — are those of the plain
+/// dynamics and the momentum is conserved as before. `h = 0` is [`floating_forward_dynamics`].
+#[allow(clippy::too_many_arguments)]
+pub fn floating_forward_dynamics_implicit(
+    robot: &Robot,
+    ws: &mut FloatingWorkspace,
+    base: &BaseState,
+    q: &[f64],
+    qd: &[f64],
+    base_wrench: &SpatialVector,
+    tau: &[f64],
+    h: f64,
+    base_acceleration: &mut SpatialVector,
+    qdd: &mut [f64],
+) -> Result<(), DynamicsError> {
     check_base(base)?;
     check_vector("base wrench", base_wrench)?;
     check_joint_values(robot, "q", q)?;
@@ -146,7 +181,7 @@ pub fn floating_forward_dynamics(
     check_output(robot, "qdd", qdd)?;
     ws.ws.check_fits(robot)?;
     let ws = &mut ws.ws;
-    articulate(robot, ws, Some(&base.velocity), q, qd, tau, 0.0)?;
+    articulate(robot, ws, Some(&base.velocity), q, qd, tau, h)?;
     // The root: I_A a' = F - p_A, with a' the acceleration offset by gravity ([g; 0] folded in).
     let Some(cholesky) = ws.articulated[0].to_matrix().cholesky() else {
         return Err(DynamicsError::InvalidParameter {
@@ -223,5 +258,80 @@ mod tests {
         assert_relative_eq!(wrench_back, wrench, epsilon = 1e-10);
         assert_relative_eq!(tau_back[0], tau[0], epsilon = 1e-10);
         assert_relative_eq!(tau_back[1], tau[1], epsilon = 1e-10);
+    }
+
+    /// The implicit friction acts on the joints' rows only: the inverse dynamics of its accelerations
+    /// gives back the base wrench unchanged and each joint's effort less `h B q̈`, the secant slope
+    /// `B = b + k_c tanh(q̇/ε)/q̇` written out here.
+    #[test]
+    fn implicit_friction_adds_h_b_to_the_joints_rows_only() {
+        let actuator = crate::Actuator {
+            rotor_inertia: 0.2,
+            coulomb: 0.4,
+            viscous: 0.3,
+            coulomb_smoothing: 0.01,
+        };
+        let robot = Robot::new(Model::from_urdf_str(TREE, "<string>").unwrap())
+            .with_actuators(actuator)
+            .unwrap();
+        let mut ws = FloatingWorkspace::new(&robot);
+        let base = BaseState {
+            pose: Transform::from_xyz_rpy([0.3, -0.1, 0.5], [0.2, -0.4, 0.9]),
+            velocity: Vector6::new(0.3, -0.2, 0.1, 0.5, -0.4, 0.7),
+        };
+        let (q, qd) = ([0.4, 0.1], [-0.006, 0.3]);
+        let wrench = Vector6::new(1.0, -2.0, 0.5, 0.2, 0.1, -0.3);
+        let (tau, h) = ([0.7, -1.2], 5e-4);
+        let (mut base_acc, mut qdd) = (SpatialVector::zeros(), [0.0; 2]);
+        floating_forward_dynamics_implicit(
+            &robot,
+            &mut ws,
+            &base,
+            &q,
+            &qd,
+            &wrench,
+            &tau,
+            h,
+            &mut base_acc,
+            &mut qdd,
+        )
+        .unwrap();
+        let (mut wrench_back, mut tau_back) = (SpatialVector::zeros(), [0.0; 2]);
+        floating_inverse_dynamics(
+            &robot,
+            &mut ws,
+            &base,
+            &base_acc,
+            &q,
+            &qd,
+            &qdd,
+            &mut wrench_back,
+            &mut tau_back,
+        )
+        .unwrap();
+        assert_relative_eq!(wrench_back, wrench, epsilon = 1e-10);
+        for j in 0..2 {
+            let x = qd[j] / actuator.coulomb_smoothing;
+            let slope =
+                actuator.viscous + actuator.coulomb / actuator.coulomb_smoothing * x.tanh() / x;
+            // At q̇ = -0.006 rad/s the slope is 0.3 + 40 tanh(0.6)/0.6 = 36.1 N·m·s/rad.
+            assert!(slope > 1.0, "{slope}");
+            assert_relative_eq!(tau_back[j] + h * slope * qdd[j], tau[j], epsilon = 1e-10);
+        }
+        // And it changes the accelerations: the explicit ones differ.
+        let mut explicit = [0.0; 2];
+        floating_forward_dynamics(
+            &robot,
+            &mut ws,
+            &base,
+            &q,
+            &qd,
+            &wrench,
+            &tau,
+            &mut base_acc,
+            &mut explicit,
+        )
+        .unwrap();
+        assert!((explicit[0] - qdd[0]).abs() > 1e-6, "{explicit:?} {qdd:?}");
     }
 }

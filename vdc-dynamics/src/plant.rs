@@ -2,7 +2,9 @@
 //! integrated by fixed-step fourth-order Runge–Kutta under a zero-order-hold torque. It shares no code
 //! path with the controller beyond the kinematic helpers; it is the stand-in for the real robot.
 //!
-//! Joint friction is integrated linearly implicitly: every stage's accelerations solve
+//! Joint friction is integrated linearly implicitly, with a fixed base and with a floating one alike
+//! (the floating plant's [`crate::floating::floating_forward_dynamics_implicit`] is the same
+//! articulated-body code with a free root): every stage's accelerations solve
 //! `(M + h B) q̈ = τ - f(q̇) - c` with `B` the secant slope `f(q̇)/q̇` of each joint's friction law and
 //! `h` the RK4 step
 //! ([`crate::forward_dynamics::forward_dynamics_implicit`]). A stiff law — URDF damping of
@@ -546,15 +548,14 @@ impl Plant {
         } else {
             env.external.wrenches()
         };
-        // The actuators' friction is integrated implicitly over the step (a law of one's own is not).
-        let implicit = env.friction.is_none();
-        for (j, g) in self.implicit_friction.iter_mut().enumerate() {
-            *g = if implicit {
-                self.step * friction_slope(&self.robot.actuators()[j], self.qd[j]) * qdd[j]
-            } else {
-                0.0
-            };
-        }
+        implicit_friction_terms(
+            &self.robot,
+            &self.qd,
+            qdd,
+            self.step,
+            env.friction.is_none(),
+            &mut self.implicit_friction,
+        );
         Ok(PlantTruth {
             robot: &self.robot,
             q: &self.q,
@@ -565,6 +566,27 @@ impl Plant {
             implicit_friction: &self.implicit_friction,
             base_acceleration: None,
         })
+    }
+}
+
+/// `h B q̈` per joint into `out`: what the implicit friction step of length `h` adds to each joint's
+/// friction law (`B` the secant slope at `q̇`, as in the integration), or 0 where the friction is explicit
+/// (`implicit` false: a law of one's own). The one place both the fixed and the floating plant's true
+/// cut forces get it from.
+fn implicit_friction_terms(
+    robot: &Robot,
+    qd: &[f64],
+    qdd: &[f64],
+    h: f64,
+    implicit: bool,
+    out: &mut [f64],
+) {
+    for (j, g) in out.iter_mut().enumerate() {
+        *g = if implicit {
+            h * friction_slope(&robot.actuators()[j], qd[j]) * qdd[j]
+        } else {
+            0.0
+        };
     }
 }
 

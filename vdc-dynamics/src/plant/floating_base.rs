@@ -13,7 +13,7 @@ use vdc_graph::spatial::{SpatialVector, Transform, angular, linear};
 use super::Plant;
 use crate::error::DynamicsError;
 use crate::floating::{
-    BaseState, FloatingWorkspace, floating_forward_dynamics, floating_inverse_dynamics,
+    BaseState, FloatingWorkspace, floating_forward_dynamics_implicit, floating_inverse_dynamics,
 };
 use crate::power::PlantTruth;
 use crate::robot::Robot;
@@ -200,6 +200,7 @@ impl Plant {
                 &self.stage_qd,
                 &base.wrench,
                 tau,
+                h,
                 &mut base.d_velocity[k],
                 &mut self.dqd[k],
             )?;
@@ -300,7 +301,7 @@ impl Plant {
             return Ok(());
         };
         let state = base.state();
-        floating_forward_dynamics(
+        floating_forward_dynamics_implicit(
             &self.robot,
             &mut base.ws,
             &state,
@@ -308,6 +309,7 @@ impl Plant {
             &self.qd,
             &base.wrench,
             tau,
+            self.step,
             &mut base.acceleration,
             qdd,
         )
@@ -319,6 +321,14 @@ impl Plant {
         &mut self,
         qdd: &[f64],
     ) -> Result<PlantTruth<'_>, DynamicsError> {
+        super::implicit_friction_terms(
+            &self.robot,
+            &self.qd,
+            qdd,
+            self.step,
+            self.environment.friction.is_none(),
+            &mut self.implicit_friction,
+        );
         let Some(base) = self.floating.as_mut() else {
             return Err(DynamicsError::InvalidParameter {
                 what: "floating base".to_string(),
@@ -344,8 +354,7 @@ impl Plant {
             forces: base.ws.forces(),
             velocities: base.ws.velocities(),
             external: &[],
-            // The floating plant integrates its friction explicitly: nothing beyond the law.
-            implicit_friction: &[],
+            implicit_friction: &self.implicit_friction,
             base_acceleration: Some(base.acceleration),
         })
     }
