@@ -4,8 +4,27 @@
 //! The state is `(p, q_B, ^{B_0}V, q, q̇)` with `ṗ = R v`, `q̇_B = ½ q_B ⊗ (0, ω)` (the base's angular
 //! velocity `ω` in its own frame), `d/dt ^{B_0}V` and `q̈` from the floating-base articulated-body
 //! algorithm ([`crate::floating::floating_forward_dynamics`]). The quaternion is renormalised at every
-//! stage and after every step, so the rotation stays proper; no Euler angles, so no singularity. Joint
-//! friction is explicit here (the implicit scheme of the fixed base has no floating counterpart yet).
+//! stage and after every step, so the rotation stays proper; no Euler angles, so no singularity.
+//!
+//! Joint friction is linearly implicit over the RK4 step as with a fixed base, by the same
+//! articulated-body passes ([`crate::floating::floating_forward_dynamics_implicit`]): the secant slope
+//! `h B` of each joint's law enters that joint's row as an armature for the step, and nothing enters the
+//! base's six rows, so the momentum balance is the plain dynamics' (an armature is an effort between a
+//! joint's parent and child, internal to the robot). The true cut forces carry the same `h B q̈`.
+//!
+//! The impulse of the external wrenches rides in the same RK4 as six more states, so that the momentum
+//! balance `P(t) - P(0) = J_P(t)`, `L(t) - L(0) = J_L(t)` holds to the integrator's order (a quadrature
+//! of its own would add its own error): in the world frame, with the base wrench `[f; n]` (base frame,
+//! about its origin), the base rotation `R`, the total mass `M`, gravity `g` and the mass centre at
+//! `c = p + R c_B`,
+//!
+//! ```text
+//!   d/dt J_P = R f + M g
+//!   d/dt J_L = R n + (p - c) × R f = R (n - c_B × f)
+//! ```
+//!
+//! the moment about the mass centre (`d/dt L_c = Σ (r_i - c) × F_i` holds about the mass centre even as
+//! it moves), to which gravity, acting at the mass centre, adds nothing.
 
 use nalgebra::{Quaternion, UnitQuaternion, Vector3, Vector4};
 use vdc_graph::spatial::{SpatialVector, Transform, angular, linear};
@@ -38,6 +57,10 @@ pub(super) struct FloatingBase {
     velocities: Vec<SpatialVector>,
     /// The base wrench the inverse dynamics of [`Plant::cut_forces`] gives back (equal to `wrench`).
     wrench_check: SpatialVector,
+    /// `[J_P, J_L]`: the impulse of the external wrenches since the base was freed (world frame; the
+    /// angular one about the moving mass centre), and its rate at the four RK4 stages.
+    impulse: [Vector3<f64>; 2],
+    d_impulse: [[Vector3<f64>; 2]; 4],
 }
 
 /// The system's momentum in the world frame.
@@ -51,6 +74,13 @@ pub struct Momentum {
     pub linear_scale: f64,
     /// `Σ_b |L_b|` about the system's mass centre: the scale of `angular`.
     pub angular_scale: f64,
+    /// `J_P = ∫ (R f + M g) dt`: the impulse of the base wrench and of gravity since the base was freed
+    /// (world frame), N·s; `P - J_P` is conserved.
+    pub linear_impulse: Vector3<f64>,
+    /// `J_L = ∫ R (n - c_B × f) dt`: the angular impulse of the base wrench about the moving mass centre
+    /// since the base was freed (world frame; gravity has no moment about it), N·m·s; `L - J_L` is
+    /// conserved.
+    pub angular_impulse: Vector3<f64>,
 }
 
 fn quaternion_of(v: &Vector4<f64>) -> UnitQuaternion<f64> {
@@ -60,6 +90,22 @@ fn quaternion_of(v: &Vector4<f64>) -> UnitQuaternion<f64> {
 fn pose_of(position: &Vector3<f64>, orientation: &Vector4<f64>) -> Transform {
     let rotation = quaternion_of(orientation).to_rotation_matrix().into_inner();
     Transform::new(rotation, *position)
+}
+
+/// The total mass `M` and the first moment `Σ_b (m_b t_b + R_b h_b)` of the robot in the base frame at
+/// joint positions `q` (`c_B` is their ratio), with `poses` (one per body) for the bodies' poses in the
+/// base frame.
+fn mass_and_first_moment(robot: &Robot, q: &[f64], poses: &mut [Transform]) -> (f64, Vector3<f64>) {
+    poses[0] = Transform::identity();
+    for (j, joint) in robot.model().compiled_joints().iter().enumerate() {
+        poses[j + 1] = poses[joint.parent].compose(&joint.placement_at(q[j]));
+    }
+    let (mut mass, mut first) = (0.0, Vector3::zeros());
+    for (pose, inertia) in poses.iter().zip(robot.inertias()) {
+        mass += inertia.mass;
+        first += pose.rotation * inertia.first_moment + pose.translation * inertia.mass;
+    }
+    (mass, first)
 }
 
 /// `½ q ⊗ (0, ω)` in `[x, y, z, w]` order.
@@ -101,6 +147,8 @@ impl FloatingBase {
             world: vec![Transform::identity(); robot.model().bodies().len()],
             velocities: vec![SpatialVector::zeros(); robot.model().bodies().len()],
             wrench_check: SpatialVector::zeros(),
+            impulse: [Vector3::zeros(); 2],
+            d_impulse: [[Vector3::zeros(); 2]; 4],
         })
     }
 
@@ -191,8 +239,25 @@ impl Plant {
             };
             base.d_position[k] = stage.pose.rotation * linear(&velocity);
             base.d_orientation[k] = quaternion_rate(&orientation, &angular(&velocity));
+            // The external impulse's rate (module documentation); the mass centre only when a force acts.
+            let (force, moment) = (linear(&base.wrench), angular(&base.wrench));
+            let gravity = self.robot.gravity();
+            let (mass, first) = if force != Vector3::zeros() || gravity != Vector3::zeros() {
+                mass_and_first_moment(&self.robot, &self.stage_q, &mut base.world)
+            } else {
+                (0.0, Vector3::zeros())
+            };
+            let arm = if mass > 0.0 {
+                first / mass
+            } else {
+                Vector3::zeros()
+            };
+            base.d_impulse[k] = [
+                stage.pose.rotation * force + mass * gravity,
+                stage.pose.rotation * (moment - arm.cross(&force)),
+            ];
             self.dq[k].copy_from_slice(&self.stage_qd);
-            floating_forward_dynamics(
+            floating_forward_dynamics_implicit(
                 &self.robot,
                 &mut base.ws,
                 &stage,
@@ -213,6 +278,10 @@ impl Plant {
         base.orientation.normalize_mut();
         let d = &base.d_velocity;
         base.velocity += sixth * (d[0] + 2.0 * d[1] + 2.0 * d[2] + d[3]);
+        for (i, impulse) in base.impulse.iter_mut().enumerate() {
+            let d = |k: usize| base.d_impulse[k][i];
+            *impulse += sixth * (d(0) + 2.0 * d(1) + 2.0 * d(2) + d(3));
+        }
         for i in 0..n {
             self.q[i] +=
                 sixth * (self.dq[0][i] + 2.0 * self.dq[1][i] + 2.0 * self.dq[2][i] + self.dq[3][i]);
@@ -285,12 +354,15 @@ impl Plant {
             angular: l_origin - centre.cross(&p_total),
             linear_scale,
             angular_scale,
+            linear_impulse: base.impulse[0],
+            angular_impulse: base.impulse[1],
         })
     }
 }
 
 impl Plant {
-    /// [`Plant::accelerations`] of the floating robot: the base acceleration of the same call is kept for
+    /// [`Plant::accelerations`] of the floating robot (friction implicit over the step of the last
+    /// [`Plant::advance`], as with a fixed base): the base acceleration of the same call is kept for
     /// [`Plant::cut_forces`].
     pub(super) fn floating_accelerations(
         &mut self,
@@ -372,4 +444,86 @@ fn unsupported() -> DynamicsError {
 /// The error of [`Plant::add_load`] and [`Plant::set_friction_model`] on a floating plant.
 pub(super) fn unsupported_with_floating() -> DynamicsError {
     unsupported()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::actuator::Actuator;
+    use vdc_graph::Model;
+
+    /// A base with its mass centre off its origin and an arm on a hinge, under gravity off every axis.
+    const PAIR: &str = r#"<robot name="pair">
+      <link name="base"><inertial><origin xyz="0.1 -0.05 0.2"/><mass value="5"/><inertia ixx="0.2" ixy="0.01" ixz="0" iyy="0.3" iyz="0" izz="0.4"/></inertial></link>
+      <link name="arm"><inertial><origin xyz="0.3 0 0"/><mass value="1"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.03" iyz="0" izz="0.03"/></inertial></link>
+      <joint name="hinge" type="revolute"><parent link="base"/><child link="arm"/><origin xyz="0.2 0 0.1"/><axis xyz="0 0.6 0.8"/><limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+    </robot>"#;
+
+    fn plant(gravity: [f64; 3]) -> Plant {
+        let robot = Robot::new(Model::from_urdf_str(PAIR, "<string>").unwrap())
+            .with_gravity(gravity)
+            .unwrap()
+            .with_actuators(Actuator {
+                rotor_inertia: 0.05,
+                coulomb: 0.2,
+                viscous: 0.1,
+                coulomb_smoothing: 0.01,
+            })
+            .unwrap();
+        let start = BaseState {
+            pose: Transform::from_xyz_rpy([0.5, -1.0, 2.0], [0.3, -0.2, 0.7]),
+            velocity: SpatialVector::new(0.2, -0.1, 0.3, 0.4, -0.6, 0.9),
+        };
+        Plant::new(robot, &[0.3], &[0.5])
+            .unwrap()
+            .with_floating_base(&start)
+            .unwrap()
+    }
+
+    /// Newton's and Euler's laws for the whole robot, checked through two separate paths: the momentum
+    /// summed from the bodies' velocities ([`Plant::momentum`]) changes by the impulse integrated from the
+    /// applied wrenches — a thrust with force and moment in the spinning base's frame, its moment about
+    /// the mass centre included, and gravity.
+    #[test]
+    fn the_momentum_changes_by_the_external_impulse() {
+        let mut p = plant([0.5, -0.3, -9.81]);
+        p.set_base_wrench(&SpatialVector::new(3.0, -2.0, 1.0, 0.4, -0.3, 0.6))
+            .unwrap();
+        let start = p.momentum().unwrap();
+        let (mut largest, mut change) = (0.0f64, 0.0f64);
+        for k in 0..1000 {
+            p.advance(&[0.8 * (k as f64 * 0.01).sin()], 1e-3, 2)
+                .unwrap();
+            let m = p.momentum().unwrap();
+            let linear = m.linear - start.linear - (m.linear_impulse - start.linear_impulse);
+            let angular = m.angular - start.angular - (m.angular_impulse - start.angular_impulse);
+            largest =
+                largest.max((linear.norm() / m.linear_scale).max(angular.norm() / m.angular_scale));
+            change = change.max((m.angular - start.angular).norm() / m.angular_scale);
+        }
+        // The thrust and gravity change the momentum by more than its own scale: a balance that left
+        // out a term (the thrust's moment arm about the mass centre, gravity) would be off by order 1.
+        // Measured: 0.19 of the angular scale; leaving out the thrust's moment arm makes the balance
+        // error 8.9e-2.
+        assert!(change > 0.05, "angular momentum changed by {change:.3e}");
+        // Measured: 8.8e-14 relative over 1 s (RK4 at h = 0.5 ms, the impulse in the same stages).
+        assert!(largest < 3e-13, "relative balance error {largest:.3e}");
+    }
+
+    /// Gravity alone: its impulse is `M g t` in closed form and it has no moment about the mass centre.
+    #[test]
+    fn gravity_s_impulse_is_m_g_t() {
+        let g = [0.5, -0.3, -9.81];
+        let mut p = plant(g);
+        for _ in 0..500 {
+            p.advance(&[0.2], 1e-3, 2).unwrap();
+        }
+        let m = p.momentum().unwrap();
+        let expected = Vector3::from(g) * (6.0 * 0.5);
+        let error = (m.linear_impulse - expected).norm() / expected.norm();
+        eprintln!("gravity's impulse: {error:.3e} relative");
+        // Measured: 1.7e-14 relative after 1000 RK4 steps (rounding only: the rate is constant).
+        assert!(error < 5e-14, "{error:.3e}");
+        assert_eq!(m.angular_impulse, Vector3::zeros());
+    }
 }

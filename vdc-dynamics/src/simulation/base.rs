@@ -1,5 +1,8 @@
 //! What a run with a floating base reports of the base: how far it drifted and turned, and how well the
-//! integration kept the momentum that the physics conserves (zero gravity, no base wrench).
+//! integration kept the momentum balance of the physics: with zero gravity and no base wrench the momentum
+//! is conserved, and otherwise its change is the impulse of the external wrenches (thrust and gravity,
+//! [`Momentum::linear_impulse`], [`Momentum::angular_impulse`]), so that what is measured is the drift of
+//! `momentum - initial - ∫ external` in both cases.
 
 use nalgebra::Vector3;
 
@@ -19,10 +22,21 @@ pub struct BaseStatistics {
     pub max_attitude_change: f64,
     /// The momentum at the first control step.
     pub initial_momentum: Momentum,
-    /// Largest `|P(t) - P(0)|` of the total linear momentum (world frame), kg·m/s.
+    /// The momentum at the last control step.
+    pub last_momentum: Momentum,
+    /// True once an external wrench (a base wrench, gravity) has acted: the balance is then the impulse's,
+    /// [`BaseStatistics::balance`].
+    pub external: bool,
+    /// Largest `|P(t) - P(0) - (J_P(t) - J_P(0))|` of the total linear momentum (world frame) against the
+    /// external impulse (zero without external wrenches), kg·m/s.
     pub linear_drift: f64,
-    /// Largest `|L(t) - L(0)|` of the angular momentum about the system's mass centre, kg·m²/s.
+    /// Largest `|L(t) - L(0) - (J_L(t) - J_L(0))|` of the angular momentum about the system's mass centre
+    /// against the external angular impulse about it, kg·m²/s.
     pub angular_drift: f64,
+    /// Largest `|P(t) - P(0)|`: how much the momentum itself changed, kg·m/s.
+    pub linear_change: f64,
+    /// Largest `|L(t) - L(0)|`, kg·m²/s.
+    pub angular_change: f64,
     /// Largest `Σ_b |P_b|` over the run: the scale of the linear momentum.
     pub linear_scale: f64,
     /// Largest `Σ_b |L_b|` (about the system's mass centre) over the run.
@@ -80,6 +94,7 @@ impl BaseStatistics {
             initial: *base,
             last: *base,
             initial_momentum: *momentum,
+            last_momentum: *momentum,
             linear_scale: momentum.linear_scale,
             angular_scale: momentum.angular_scale,
             ..BaseStatistics::default()
@@ -103,12 +118,30 @@ impl BaseStatistics {
             .norm();
         let angle = sine.atan2(0.5 * (r.trace() - 1.0));
         self.max_attitude_change = self.max_attitude_change.max(angle);
-        let linear: Vector3<f64> = momentum.linear - self.initial_momentum.linear;
-        let angular: Vector3<f64> = momentum.angular - self.initial_momentum.angular;
-        self.linear_drift = self.linear_drift.max(linear.norm());
-        self.angular_drift = self.angular_drift.max(angular.norm());
+        self.last_momentum = *momentum;
+        let start = &self.initial_momentum;
+        let linear: Vector3<f64> = momentum.linear - start.linear;
+        let angular: Vector3<f64> = momentum.angular - start.angular;
+        let linear_impulse: Vector3<f64> = momentum.linear_impulse - start.linear_impulse;
+        let angular_impulse: Vector3<f64> = momentum.angular_impulse - start.angular_impulse;
+        self.external |= linear_impulse != Vector3::zeros() || angular_impulse != Vector3::zeros();
+        self.linear_change = self.linear_change.max(linear.norm());
+        self.angular_change = self.angular_change.max(angular.norm());
+        self.linear_drift = self.linear_drift.max((linear - linear_impulse).norm());
+        self.angular_drift = self.angular_drift.max((angular - angular_impulse).norm());
         self.linear_scale = self.linear_scale.max(momentum.linear_scale);
         self.angular_scale = self.angular_scale.max(momentum.angular_scale);
+    }
+
+    /// What the drifts measure: `"conserved"` when no external wrench acted over the run (the momentum's
+    /// own deviation from its initial value), `"impulse"` otherwise (its deviation from the initial value
+    /// plus the external impulse).
+    pub fn balance(&self) -> &'static str {
+        if self.external {
+            "impulse"
+        } else {
+            "conserved"
+        }
     }
 
     /// The larger of `linear_drift / linear_scale` and `angular_drift / angular_scale` (a ratio with a zero
