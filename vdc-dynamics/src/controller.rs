@@ -290,6 +290,12 @@ impl VdcController {
         self.free_flying.as_ref().map(|f| &f.estimates)
     }
 
+    /// A free-flying base's estimates when [`VdcController::set_free_flying`] made it free-flying: where
+    /// its adaptation started, in the parameterization's order.
+    pub fn base_initial_parameters(&self) -> Option<&[f64]> {
+        self.free_flying.as_ref().map(|f| f.initial.as_slice())
+    }
+
     /// A free-flying base's nominal parameters (the controller model's root link).
     pub fn base_nominal_parameters(&self) -> Option<&[f64]> {
         self.free_flying.as_ref().map(|f| f.nominal.as_slice())

@@ -82,6 +82,8 @@ pub(super) struct FreeFlyingBase {
     trajectory: Box<dyn BaseTrajectory>,
     pub(super) gains: BaseGains,
     pub(super) estimates: ProjectedEstimates,
+    /// The estimates the adaptation started from (the bound rule's initial values, clamped).
+    pub(super) initial: Vec<f64>,
     pub(super) nominal: Vec<f64>,
     pub(super) signals: Vec<f64>,
     pub(super) snapshot: BaseControlSnapshot,
@@ -133,6 +135,7 @@ impl FreeFlyingBase {
         Ok(FreeFlyingBase {
             trajectory,
             gains,
+            initial: estimates.estimate.clone(),
             estimates,
             signals: vec![0.0; nominal.len()],
             nominal,
