@@ -66,9 +66,17 @@ fn the_space_robot_tracks_while_its_base_floats_and_momentum_is_kept() {
     assert!(turned > 1e-2, "the base turned by only {turned:.3e} rad");
     assert!(number(&base["max_position_drift_m"]) > 1e-3);
     // Zero gravity, no base wrench: the physics conserves both momenta; the number measures RK4.
-    // Measured: 1.1e-14 over the 20 s (tail error 4.5e-4 rad, the base turning by 1.05 rad).
-    let drift = number(&base["momentum"]["relative_drift"]);
+    // Measured: 1.5e-14 over the 20 s (tail error 4.5e-4 rad, the base turning by 1.05 rad).
+    let momentum = &base["momentum"];
+    assert_eq!(momentum["balance"], "conserved", "{momentum}");
+    assert_eq!(
+        momentum["linear_impulse"],
+        serde_json::json!([0.0, 0.0, 0.0])
+    );
+    let drift = number(&momentum["relative_drift"]);
     assert!(drift <= 1e-8, "momentum relative drift {drift:.3e}");
+    // Nothing is free-flying: no base estimates.
+    assert!(base.get("estimates").is_none(), "{base}");
     // The certificate with the base-acceleration estimate's error as a known input of every body:
     // measured worst residual 1.9e-3 (body right_link3, t = 0.012 s; 1.4e-1 at left_link3 without the
     // term), the estimate's energy 1.0e-4 J, nu_total 0.1692 -> 0.1468 J.
@@ -420,8 +428,49 @@ fn run_scenario(name: &str, scenario: &Path) -> Value {
         eprintln!("{name}: {joint} tail {}", stats["max_abs_error_tail"]);
     }
     assert!(dir.join("base_motion.svg").exists());
+    // The base's estimates are drawn like the bodies'.
+    assert!(dir.join("parameters_base.svg").exists());
     let _ = std::fs::remove_dir_all(&dir);
     s
+}
+
+/// A free-flying base's estimates in `summary.json`, addressed by the root link's URDF name: one entry
+/// per parameter of the parameterization, each adapted (its final value not its initial one) within its
+/// bounds; the mass and the first moment with the URDF's values as the nominal ones and starting from
+/// `fraction` of them. Returns the mass's `(initial, final, URDF)`.
+fn check_base_estimates(s: &Value, urdf: &Path, fraction: f64) -> (f64, f64, f64) {
+    let model = Model::from_urdf_file(urdf).unwrap();
+    let root = &model.bodies()[0];
+    let (mass, com) = (root.inertial.mass, root.inertial.com);
+    let estimates = s["base"]["estimates"][root.name.as_str()]
+        .as_object()
+        .unwrap_or_else(|| panic!("no estimates for '{}': {}", root.name, s["base"]));
+    assert_eq!(estimates.len(), 13, "{estimates:?}");
+    for (name, e) in estimates {
+        let (initial, last) = (number(&e["initial"]), number(&e["final"]));
+        assert!(last != initial, "{name}: not adapted, {e}");
+        assert!(
+            number(&e["lower"]) <= last && last <= number(&e["upper"]),
+            "{name}: {e}"
+        );
+    }
+    let truths = [
+        ("m", mass),
+        ("m*rx", mass * com.x),
+        ("m*ry", mass * com.y),
+        ("m*rz", mass * com.z),
+    ];
+    for (name, truth) in truths {
+        let e = &estimates[name];
+        let (nominal, initial) = (number(&e["nominal"]), number(&e["initial"]));
+        assert!((nominal - truth).abs() <= 1e-12 * mass, "{name}: {e}");
+        assert!(
+            (initial - fraction * truth).abs() <= 1e-12 * mass,
+            "{name}: {e}"
+        );
+    }
+    let m = &estimates["m"];
+    (number(&m["initial"]), number(&m["final"]), mass)
 }
 
 fn tail_errors(s: &Value) -> (f64, f64, f64) {
@@ -480,7 +529,7 @@ fn the_free_flying_paper_robot_follows_its_base_motion_while_the_arms_track() {
 #[test]
 fn the_free_flying_quad_arm_torso_holds_and_follows_its_pose_while_the_arms_track() {
     // Measured over the second half: holding, joints 8.2e-4 rad, base 4.7e-5 m and 1.1e-4 rad (its
-    // attitude never more than 2.3e-4 rad from the start); following, joints 9.3e-4 rad, base 6.4e-5 m
+    // attitude never more than 2.3e-4 rad from the start); following, joints 9.4e-4 rad, base 6.4e-5 m
     // and 1.7e-4 rad, the base turning by up to 0.219 rad (0.2 about z and 0.1 about x at once).
     let hold = (
         "flying_quad_hold",
@@ -496,6 +545,30 @@ fn the_free_flying_quad_arm_torso_holds_and_follows_its_pose_while_the_arms_trac
     );
     for (name, file, [position_limit, orientation_limit], turn) in [hold, motion] {
         let s = run_scenario(name, &root().join("robots/quad_arm_torso").join(file));
+        if name == "flying_quad_hold" {
+            // The torso's estimates start from half the URDF's (`initial_fraction = 0.5`) and the mass
+            // moves toward the URDF's 30 kg. Measured: 15 -> 15.000018 kg; the base hardly moves (its
+            // pose error is 1e-4), so its regressor, and its adaptation, stay small.
+            let urdf = root().join("robots/quad_arm_torso/robot.urdf");
+            let (initial, last, truth) = check_base_estimates(&s, &urdf, 0.5);
+            eprintln!("{name}: torso mass {initial} -> {last} kg (URDF {truth} kg)");
+            assert!(
+                initial < last && last < truth,
+                "{name}: the torso mass went from {initial} to {last} kg, the URDF's is {truth} kg"
+            );
+            // The thrusters change the momentum (measured: by 4.5 kg·m/s and 6.1 kg·m²/s, 0.89 and 1.04
+            // of the bodies' own momenta): what is measured is its balance against their impulse.
+            // Measured: 5.7e-14 relative drift over the 20 s.
+            let momentum = &s["base"]["momentum"];
+            assert_eq!(momentum["balance"], "impulse", "{momentum}");
+            let change = number(&momentum["linear_change"]) / number(&momentum["scale"]["linear"]);
+            assert!(
+                change > 0.3,
+                "the momentum changed by {change:.3e} of its scale"
+            );
+            let drift = number(&momentum["relative_drift"]);
+            assert!(drift < 2e-13, "momentum balance relative drift {drift:.3e}");
+        }
         let (joints, position, orientation) = tail_errors(&s);
         assert!(joints < 1e-3, "{name}: joint tail error {joints:.3e} rad");
         assert!(

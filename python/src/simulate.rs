@@ -155,7 +155,7 @@ pub fn simulate<'py>(
         wall_time,
     );
     if let Some(base) = &summary.base {
-        document["base"] = base_json(scenario.base.mode.name(), base);
+        document["base"] = base_json(scenario.base.mode.name(), base, &controller);
     }
     if let Some(tasks) = recorder.as_ref().and_then(RunRecorder::tasks_json) {
         document["tasks"] = tasks;

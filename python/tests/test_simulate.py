@@ -82,6 +82,7 @@ def test_simulate_runs_the_scenarios_base_as_the_command_line_does(tmp_path):
     assert base["mode"] == "free-floating"
     assert base["max_attitude_change_rad"] > 1e-3, base
     assert base["momentum"]["relative_drift"] < 1e-8, base["momentum"]
+    assert base["momentum"]["balance"] == "conserved", base["momentum"]
     assert json.loads((tmp_path / "space" / "summary.json").read_text()) == run["summary"]
     with open(tmp_path / "space" / "trajectory.csv", newline="") as f:
         header = next(csv.reader(f))
@@ -91,3 +92,7 @@ def test_simulate_runs_the_scenarios_base_as_the_command_line_does(tmp_path):
     base = run["summary"]["base"]
     assert base["mode"] == "free-flying"
     assert base["max_position_error_m"] < 1e-3, base
+    # The thrusters' impulse enters the momentum balance; the torso's estimates are named by its link.
+    assert base["momentum"]["balance"] == "impulse", base["momentum"]
+    assert list(base["estimates"]) == ["torso"], base
+    assert base["estimates"]["torso"]["m"]["nominal"] == 30.0, base["estimates"]

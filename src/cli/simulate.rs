@@ -167,10 +167,11 @@ fn print_outcome(
     if let Some(base) = &summary.base {
         writeln!(
             out,
-            "base ({}): drifted up to {:.3e} m, turned up to {:.3e} rad; momentum relative drift {:.3e}",
+            "base ({}): drifted up to {:.3e} m, turned up to {:.3e} rad; momentum ({}) relative drift {:.3e}",
             scenario.base.mode.name(),
             base.max_position_drift,
             base.max_attitude_change,
+            base.balance(),
             base.relative_drift()
         )?;
         if let Some(t) = &base.tracking {
@@ -267,7 +268,7 @@ fn record_run(
         wall_time,
     );
     if let Some(base) = &summary.base {
-        doc["base"] = crate::report::base::base_json(scenario.base.mode.name(), base);
+        doc["base"] = crate::report::base::base_json(scenario.base.mode.name(), base, controller);
     }
     let tasks = recorder.tasks_json();
     if let Some(tasks) = &tasks {

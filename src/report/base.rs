@@ -5,6 +5,7 @@ use std::path::Path;
 
 use nalgebra::{Rotation3, UnitQuaternion};
 use serde_json::{Value, json};
+use vdc_dynamics::VdcController;
 use vdc_dynamics::floating::BaseState;
 use vdc_dynamics::simulation::BaseStatistics;
 use vdc_dynamics::trajectory::BasePoseTarget;
@@ -117,8 +118,43 @@ impl BaseTrace {
     }
 }
 
-/// The `"base"` object of `summary.json`.
-pub fn base_json(mode: &str, stats: &BaseStatistics) -> Value {
+/// A free-flying base's adapted parameters, keyed by the base link's URDF name and then by parameter name
+/// (the parameterization's, as in the certificate): each with the estimate it started from (`initial`),
+/// the estimate at the end of the run (`final`), the controller model's value (`nominal`: the URDF root
+/// link's mass properties, the truth the estimates aim at when the model is the plant's) and the adaptation
+/// bounds (`lower`, `upper`). `None` unless the controller flies the base.
+pub fn estimates_json(controller: &VdcController) -> Option<Value> {
+    let estimates = controller.base_parameters()?;
+    let initial = controller.base_initial_parameters()?;
+    let nominal = controller.base_nominal_parameters()?;
+    let names = controller.layout().parameterization().names();
+    let mut parameters = serde_json::Map::new();
+    for (i, name) in names.iter().enumerate().take(estimates.len()) {
+        parameters.insert(
+            (*name).to_string(),
+            json!({
+                "initial": initial[i],
+                "final": estimates.estimate[i],
+                "nominal": nominal[i],
+                "lower": estimates.lower[i],
+                "upper": estimates.upper[i],
+            }),
+        );
+    }
+    let link = controller.robot().model().bodies()[0].name.clone();
+    let mut doc = serde_json::Map::new();
+    doc.insert(link, Value::Object(parameters));
+    Some(Value::Object(doc))
+}
+
+/// The external impulse over the run, `J(end) - J(start)` (world frame).
+fn impulse(last: &nalgebra::Vector3<f64>, first: &nalgebra::Vector3<f64>) -> [f64; 3] {
+    (last - first).into()
+}
+
+/// The `"base"` object of `summary.json`; with a free-flying base, `controller`'s estimates of it
+/// ([`estimates_json`]) under `"estimates"`.
+pub fn base_json(mode: &str, stats: &BaseStatistics, controller: &VdcController) -> Value {
     let mut doc = json!({
         "mode": mode,
         "initial_pose": pose_vector(&stats.initial),
@@ -127,8 +163,13 @@ pub fn base_json(mode: &str, stats: &BaseStatistics) -> Value {
         "max_position_drift_m": stats.max_position_drift,
         "max_attitude_change_rad": stats.max_attitude_change,
         "momentum": {
+            "balance": stats.balance(),
             "linear_initial": stats.initial_momentum.linear.as_slice(),
             "angular_initial": stats.initial_momentum.angular.as_slice(),
+            "linear_change": stats.linear_change,
+            "angular_change": stats.angular_change,
+            "linear_impulse": impulse(&stats.last_momentum.linear_impulse, &stats.initial_momentum.linear_impulse),
+            "angular_impulse": impulse(&stats.last_momentum.angular_impulse, &stats.initial_momentum.angular_impulse),
             "linear_drift": stats.linear_drift,
             "angular_drift": stats.angular_drift,
             "scale": {"linear": stats.linear_scale, "angular": stats.angular_scale},
@@ -151,6 +192,9 @@ pub fn base_json(mode: &str, stats: &BaseStatistics) -> Value {
         for (key, value) in entries {
             doc[key] = json!(value);
         }
+    }
+    if let Some(estimates) = estimates_json(controller) {
+        doc["estimates"] = estimates;
     }
     doc
 }

@@ -1,6 +1,7 @@
 //! What a simulation run leaves behind: `trajectory.csv` (streamed while the run goes), `summary.json`, and
 //! the figures — per arm the joint tracking curves, the tracking errors and the parameter estimates, the
-//! end-effector paths of all arms, and per task in space its paths and pose errors.
+//! end-effector paths of all arms, per task in space its paths and pose errors, and a free-flying base's
+//! parameter estimates.
 
 use std::fs::File;
 use std::io::{BufWriter, Write};
@@ -149,6 +150,8 @@ pub struct RunRecorder {
     mass_estimates: Vec<Vec<f64>>,
     rotor_estimates: Vec<Vec<f64>>,
     coulomb_estimates: Vec<Vec<f64>>,
+    /// A free-flying base's estimates, one series per parameter (empty otherwise).
+    base_estimates: Vec<Vec<f64>>,
     tip_actual: Vec<[Vec<f64>; 2]>,
     tip_desired: Vec<[Vec<f64>; 2]>,
     placements: Vec<Transform>,
@@ -284,6 +287,7 @@ impl RunRecorder {
             mass_estimates: vec![Vec::new(); n],
             rotor_estimates: vec![Vec::new(); n],
             coulomb_estimates: vec![Vec::new(); n],
+            base_estimates: Vec::new(),
             tip_actual: (0..arms).map(|_| [Vec::new(), Vec::new()]).collect(),
             tip_desired: (0..arms).map(|_| [Vec::new(), Vec::new()]).collect(),
             placements: vec![Transform::identity(); nb],
@@ -337,6 +341,12 @@ impl RunRecorder {
             self.rotor_estimates[j].push(estimates[layout.rotor_inertia(j)]);
             self.coulomb_estimates[j].push(estimates[layout.coulomb(j)]);
         }
+        if let Some(base) = controller.base_parameters() {
+            self.base_estimates.resize(base.len(), Vec::new());
+            for (series, value) in self.base_estimates.iter_mut().zip(&base.estimate) {
+                series.push(*value);
+            }
+        }
         let desired = std::mem::take(&mut self.desired_q);
         for (pass, joints) in [(0, r.q), (1, desired.as_slice())] {
             update_placements(&self.model, joints, &mut self.placements);
@@ -383,6 +393,9 @@ impl RunRecorder {
         }
         if self.groups.iter().any(|g| g.tip.is_some()) {
             stems.push(self.path_figure()?);
+        }
+        if let Some(stem) = self.base_parameter_figure(controller)? {
+            stems.push(stem);
         }
         if let Some(trace) = &self.base {
             trace.write(&self.out_dir, &self.time)?;
@@ -513,6 +526,64 @@ impl RunRecorder {
         let stem = format!("parameters_{}", g.label);
         write_figure(&self.out_dir, &stem, &panels)?;
         Ok(stem)
+    }
+
+    /// `parameters_base`: a free-flying base's estimates, like a body's — estimate solid and the controller
+    /// model's nominal value dashed — in panels of the mass, the first moment and the second moments three
+    /// at a time (both parameterizations begin with `m` and the first moment). `None` unless free-flying.
+    fn base_parameter_figure(
+        &self,
+        controller: &VdcController,
+    ) -> Result<Option<String>, ReportError> {
+        let Some(nominal) = controller.base_nominal_parameters() else {
+            return Ok(None);
+        };
+        if self.base_estimates.len() != nominal.len() {
+            return Ok(None);
+        }
+        let link = &self.model.bodies()[0].name;
+        let names = controller.layout().parameterization().names();
+        let flat: Vec<Vec<f64>> = nominal
+            .iter()
+            .map(|value| vec![*value; self.time.len()])
+            .collect();
+        let labels: Vec<[String; 2]> = names
+            .iter()
+            .map(|n| [format!("{n} estimate"), format!("{n} true")])
+            .collect();
+        let mut ranges = vec![(0..1, "m [kg]"), (1..4, "first moment [kg·m]")];
+        ranges.extend(
+            (4..names.len())
+                .step_by(3)
+                .map(|k| (k..(k + 3).min(names.len()), "second moment [kg·m²]")),
+        );
+        let titles: Vec<String> = ranges
+            .iter()
+            .map(|(range, _)| {
+                format!(
+                    "free-flying base {link}: {}",
+                    names[range.clone()].join(", ")
+                )
+            })
+            .collect();
+        let panels: Vec<Chart> = ranges
+            .iter()
+            .zip(&titles)
+            .map(|((range, unit), title)| {
+                let mut series = Vec::new();
+                for i in range.clone() {
+                    series.push(Series::solid(
+                        &labels[i][0],
+                        &self.time,
+                        &self.base_estimates[i],
+                    ));
+                    series.push(Series::dashed(&labels[i][1], &self.time, &flat[i]));
+                }
+                Chart::new(title, "t [s]", unit, series)
+            })
+            .collect();
+        write_figure(&self.out_dir, "parameters_base", &panels)?;
+        Ok(Some("parameters_base".to_string()))
     }
 
     /// `end_effector_paths`: every arm's tip in the base x-y plane, desired dashed and actual, to scale.
