@@ -340,30 +340,48 @@ fn with_line(error: ScenarioError, text: &str) -> ScenarioError {
 
 /// The line (from 1) where the dotted `key` is written in the TOML `text`, or where its deepest written
 /// ancestor is (`joints.j1.k_body` falls back to the `[joints.j1]` header). Joint names may contain dots:
-/// at each level the longest written key that prefixes the rest is taken.
+/// at each level the longest written key that prefixes the rest is taken. `name[i]` is the entry `i` (from
+/// 0) of the array `name` (`tasks.a.waypoints[2].t`).
 fn key_line(text: &str, key: &str) -> Option<usize> {
     let document = toml::de::DeTable::parse(text).ok()?;
     let mut table = document.get_ref();
     let mut rest = key;
     let mut found = None;
-    loop {
+    'levels: loop {
         let entry = table
             .iter()
             .filter(|(k, _)| {
                 let name: &str = k.get_ref();
                 rest == name
-                    || (rest.starts_with(name) && rest.as_bytes().get(name.len()) == Some(&b'.'))
+                    || (rest.starts_with(name)
+                        && matches!(rest.as_bytes().get(name.len()), Some(b'.' | b'[')))
             })
             .max_by_key(|(k, _)| k.get_ref().len());
-        let Some((name, value)) = entry else {
+        let Some((name, mut value)) = entry else {
             break;
         };
         found = Some(name.span().start);
-        let consumed = name.get_ref().len();
-        if consumed >= rest.len() {
-            break;
+        rest = &rest[name.get_ref().len()..];
+        while let Some(after) = rest.strip_prefix('[') {
+            let Some((index, tail)) = after.split_once(']') else {
+                break 'levels;
+            };
+            let (Ok(i), toml::de::DeValue::Array(items)) =
+                (index.parse::<usize>(), value.get_ref())
+            else {
+                break 'levels;
+            };
+            let Some(item) = items.get(i) else {
+                break 'levels;
+            };
+            found = Some(item.span().start);
+            value = item;
+            rest = tail;
         }
-        rest = &rest[consumed + 1..];
+        let Some(tail) = rest.strip_prefix('.') else {
+            break;
+        };
+        rest = tail;
         match value.get_ref() {
             toml::de::DeValue::Table(inner) => table = inner,
             _ => break,

@@ -2,8 +2,8 @@
 //! another holds its pose (adaptive from half the parameters, gravity on, 1 kHz) and the certificate
 //! holds; an arm driven out through its stretched, singular configuration and back stays finite, keeps
 //! its joint rates bounded and recovers; the same table tracks on robots it was not written for (Panda,
-//! Romeo, TIAGo) with the default gains; a run draws each task's paths and pose errors; bad task tables
-//! are errors naming the key and its line.
+//! Romeo, TIAGo) with the default gains; a run draws each task's paths and pose errors; waypoints with
+//! times are followed through; bad task tables are errors naming the key and its line.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -360,6 +360,66 @@ fn a_run_draws_each_tasks_paths_and_pose_errors() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// Arm 1's hand through four waypoints relative to its start (m and rad, world axes).
+const WAYPOINTS: &str = r#"relative = true
+waypoints = [
+    { t = 0.0, position = [0.0, 0.0, 0.0], rpy = [0.0, 0.0, 0.0] },
+    { t = 1.5, position = [0.04, 0.02, 0.0], rpy = [0.1, 0.0, 0.0] },
+    { t = 3.0, position = [0.06, -0.02, 0.02], rpy = [0.1, -0.08, 0.2] },
+    { t = 4.5, position = [0.0, 0.0, 0.0], rpy = [0.0, 0.0, 0.0] },
+]
+"#;
+
+#[test]
+fn a_hand_passes_through_its_waypoints() {
+    let dir = scratch("waypoints");
+    let scenario = write_edited(&dir, "waypoints", |t| {
+        let start = t.find("[tasks.arm1]").unwrap();
+        let end = t.find("# No position, no angles").unwrap();
+        format!("{}[tasks.arm1]\n{WAYPOINTS}\n{}", &t[..start], &t[end..])
+            .replace("duration = 10.0", "duration = 6.0")
+    });
+    let out = dir.join("out");
+    simulate_ok(&scenario, &out, &["--no-plots"]);
+    let (header, rows) = read_csv(&out);
+    let header: Vec<&str> = header.iter().map(String::as_str).collect();
+    let time = column(&header, &rows, "t");
+    let desired: Vec<Vec<f64>> = ["x_d", "y_d", "z_d"]
+        .iter()
+        .map(|a| column(&header, &rows, &format!("arm1.{a}")))
+        .collect();
+    // The desired path passes through each waypoint, as a displacement from the start.
+    for (t, p) in [
+        (1.5, [0.04, 0.02, 0.0]),
+        (3.0, [0.06, -0.02, 0.02]),
+        (4.5, [0.0, 0.0, 0.0]),
+    ] {
+        let k = time.iter().position(|&x| (x - t).abs() < 1e-9).unwrap();
+        for a in 0..3 {
+            assert!(
+                (desired[a][k] - desired[a][0] - p[a]).abs() < 1e-12,
+                "t = {t}, axis {a}"
+            );
+        }
+    }
+    let summary: Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let task = &summary["tasks"]["arm1"];
+    let position = task["max_position_error_tail_m"].as_f64().unwrap();
+    let orientation = task["max_orientation_error_tail_rad"].as_f64().unwrap();
+    eprintln!("waypoints: tail {position:e} m, {orientation:e} rad");
+    // Measured 2.1e-4 m and 1.41e-3 rad over the second half (the errors peak where the hand accelerates
+    // most, near the waypoints, with the parameters still adapting); tolerance 3×.
+    assert!(position < 6.3e-4 && orientation < 4.2e-3, "{task}");
+    // The path starts and ends at rest: no velocity jump, which the certificate would see.
+    assert_eq!(
+        summary["stability"]["holds"], true,
+        "{}",
+        summary["stability"]
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 /// A copy of the circle scenario with `edit` applied to its text, in a folder of its own (the robot's path
 /// resolved from the original folder).
 fn parse_edited(edit: impl Fn(&str) -> String) -> String {
@@ -440,6 +500,67 @@ fn bad_task_tables_name_the_key_and_its_line() {
         "{rpy}"
     );
     assert_eq!(parse_edited(|t| t.to_string()), "parsed");
+    // Waypoints instead of formulas.
+    let with_waypoints = |list: &str| {
+        parse_edited(|t| {
+            t.replace(
+                "[tasks.arm2]",
+                &format!("[tasks.arm2]\nwaypoints = [\n{list}\n]"),
+            )
+        })
+    };
+    let good = "{ t = 0.0, position = [0.5, 0.0, 0.3] },\n{ t = 1.0, position = [0.5, 0.1, 0.3] },";
+    assert_eq!(with_waypoints(good), "parsed");
+    let unsorted = with_waypoints(
+        "{ t = 0.0, rpy = [0.0, 0.0, 0.0] },\n{ t = 1.0, rpy = [0.0, 0.0, 0.1] },\n{ t = 0.5, rpy = [0.0, 0.0, 0.0] },",
+    );
+    assert!(
+        unsorted
+            .contains("tasks.arm2.waypoints[2].t: waypoint times must increase: 0.5 s follows 1 s"),
+        "{unsorted}"
+    );
+    // The line named is the waypoint's own.
+    let line = |text: &str| -> usize {
+        let after = text.strip_prefix("edited.toml: line ").unwrap();
+        after[..after.find(':').unwrap()].parse().unwrap()
+    };
+    let source = std::fs::read_to_string(circle_scenario()).unwrap();
+    let arm2_line = source.lines().position(|l| l == "[tasks.arm2]").unwrap() + 1;
+    assert_eq!(line(&unsorted), arm2_line + 4, "{unsorted}");
+    let one = with_waypoints("{ t = 0.0, position = [0.5, 0.0, 0.3] },");
+    assert!(
+        one.contains("tasks.arm2.waypoints: needs at least 2 waypoints"),
+        "{one}"
+    );
+    let both = parse_edited(|t| {
+        t.replace(
+            "[tasks.arm2]",
+            &format!("[tasks.arm2]\nposition = [\"0\", \"0\", \"0\"]\nwaypoints = [\n{good}\n]"),
+        )
+    });
+    assert!(
+        both.contains("tasks.arm2.position: give either formulas (position, rpy) or waypoints (tasks.arm2.waypoints), not both"),
+        "{both}"
+    );
+    let length = with_waypoints(
+        "{ t = 0.0, position = [0.5, 0.0, 0.3] },\n{ t = 1.0, position = [0.5, 0.1] },",
+    );
+    assert!(
+        length.contains("tasks.arm2.waypoints[1].position: needs 3 numbers, got 2"),
+        "{length}"
+    );
+    let missing = with_waypoints(
+        "{ t = 0.0, position = [0.5, 0.0, 0.3], rpy = [0.0, 0.0, 0.0] },\n{ t = 1.0, position = [0.5, 0.1, 0.3] },",
+    );
+    assert!(
+        missing.contains("tasks.arm2.waypoints[1]: waypoint 1 has no rpy but waypoint 0 has one"),
+        "{missing}"
+    );
+    let unknown_key = with_waypoints("{ t = 0.0, speed = 1.0 },\n{ t = 1.0 },");
+    assert!(
+        unknown_key.contains("unknown field `speed`"),
+        "{unknown_key}"
+    );
 }
 
 /// A 5 cm circle of a hand (roll 0.1 rad with it) as a `[tasks.ARM]` table, from the start pose.

@@ -4,7 +4,10 @@
 //! `frame = "LINK"` (omitted: NAME is an arm's name and its tip frame is used), `position = [x, y, z]`
 //! and `rpy = [roll, pitch, yaw]` as formulas in `t` (m and rad, world coordinates; an omitted one holds
 //! the frame's start), `relative = true` (a displacement and a rotation from the pose at t = 0),
-//! `orientation = false` (the position only), and the gains `lambda`, `singular_threshold`,
+//! `orientation = false` (the position only), or instead of the formulas
+//! `waypoints = [{ t = 0.0, position = [x, y, z], rpy = [roll, pitch, yaw] }, ...]` (numbers; at least
+//! two, times increasing, each key in every waypoint or in none; a smooth interpolation, see
+//! [`PoseTrajectory::from_waypoints`]), and the gains `lambda`, `singular_threshold`,
 //! `max_damping`, `posture_gain` of [`vdc_dynamics::TaskSettings`].
 
 use std::collections::BTreeMap;
@@ -23,12 +26,22 @@ pub(super) struct TaskSection {
     frame: Option<String>,
     position: Option<Vec<String>>,
     rpy: Option<Vec<String>>,
+    waypoints: Option<Vec<WaypointSection>>,
     relative: Option<bool>,
     orientation: Option<bool>,
     lambda: Option<f64>,
     singular_threshold: Option<f64>,
     max_damping: Option<f64>,
     posture_gain: Option<f64>,
+}
+
+/// One entry of a task's `waypoints` list as written.
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct WaypointSection {
+    t: f64,
+    position: Option<Vec<f64>>,
+    rpy: Option<Vec<f64>>,
 }
 
 /// Every `[tasks.NAME]` table checked into a task of `model`; `lambda` is the default λ. A joint with a
@@ -80,23 +93,41 @@ fn build_task(
         Some(frame) => frame.clone(),
         None => arm_tip(check, name, model)?,
     };
-    let position = section
-        .position
-        .as_ref()
-        .map(|p| formulas(check, &key("position"), p))
-        .transpose()?;
-    let rpy = section
-        .rpy
-        .as_ref()
-        .map(|r| formulas(check, &key("rpy"), r))
-        .transpose()?;
     let orientation = section.orientation.unwrap_or(true);
-    if !orientation && rpy.is_some() {
-        return Err(check.error(
-            &key("rpy"),
-            "a position-only task (orientation = false) has no orientation to follow",
-        ));
-    }
+    let trajectory = match &section.waypoints {
+        Some(waypoints) => {
+            for (formula, given) in [("position", &section.position), ("rpy", &section.rpy)] {
+                if given.is_some() {
+                    return Err(check.error(
+                        &key(formula),
+                        format!(
+                            "give either formulas (position, rpy) or waypoints (tasks.{name}.waypoints), not both"
+                        ),
+                    ));
+                }
+            }
+            waypoint_trajectory(check, &key("waypoints"), waypoints, orientation)?
+        }
+        None => {
+            let position = section
+                .position
+                .as_ref()
+                .map(|p| formulas(check, &key("position"), p))
+                .transpose()?;
+            let rpy = section
+                .rpy
+                .as_ref()
+                .map(|r| formulas(check, &key("rpy"), r))
+                .transpose()?;
+            if !orientation && rpy.is_some() {
+                return Err(check.error(
+                    &key("rpy"),
+                    "a position-only task (orientation = false) has no orientation to follow",
+                ));
+            }
+            PoseTrajectory::new(position, rpy)
+        }
+    };
     let defaults = TaskSettings::default();
     let positive = |k: &str, v: Option<f64>, default: f64| match v {
         Some(v) => check.positive(&key(k), v),
@@ -120,7 +151,7 @@ fn build_task(
     if settings.singular_threshold >= 1.0 {
         return Err(check.error(&key("singular_threshold"), "must be below 1"));
     }
-    let trajectory = PoseTrajectory::new(position, rpy).relative(section.relative.unwrap_or(false));
+    let trajectory = trajectory.relative(section.relative.unwrap_or(false));
     Task::new(model, name, &frame, Box::new(trajectory), settings).map_err(|e| {
         let at = if section.frame.is_some() {
             key("frame")
@@ -170,4 +201,79 @@ fn formulas(
             .map_err(|e| check.error(key, format!("entry {}: {e}", i + 1)))
     };
     Ok([parse(0)?, parse(1)?, parse(2)?])
+}
+
+/// The `waypoints` list under `key` as a trajectory: at least two, times strictly increasing, `position`
+/// and `rpy` each 3 finite numbers and given in every waypoint or in none (no `rpy` in a position-only
+/// task). Errors name the waypoint by its index, `key[i]`, from 0.
+fn waypoint_trajectory(
+    check: &Checker<'_>,
+    key: &str,
+    waypoints: &[WaypointSection],
+    orientation: bool,
+) -> Result<PoseTrajectory, ScenarioError> {
+    if waypoints.len() < 2 {
+        return Err(check.error(
+            key,
+            format!(
+                "needs at least 2 waypoints ({{ t = ..., position = [...], rpy = [...] }}), got {}",
+                waypoints.len()
+            ),
+        ));
+    }
+    let mut times = Vec::with_capacity(waypoints.len());
+    let mut positions = Vec::with_capacity(waypoints.len());
+    let mut angles = Vec::with_capacity(waypoints.len());
+    for (i, w) in waypoints.iter().enumerate() {
+        let at = |k: &str| format!("{key}[{i}].{k}");
+        let t = check.finite(&at("t"), w.t)?;
+        if let Some(&previous) = times.last()
+            && t <= previous
+        {
+            return Err(check.error(
+                &at("t"),
+                format!(
+                    "waypoint times must increase: {t} s follows {previous} s (waypoint {})",
+                    i - 1
+                ),
+            ));
+        }
+        times.push(t);
+        for (part, given, list, first) in [
+            (
+                "position",
+                &w.position,
+                &mut positions,
+                waypoints[0].position.is_some(),
+            ),
+            ("rpy", &w.rpy, &mut angles, waypoints[0].rpy.is_some()),
+        ] {
+            match given {
+                Some(values) if first => list.push(check.vector3(&at(part), values)?),
+                None if !first => {}
+                Some(_) => {
+                    return Err(check.error(
+                        &at(part),
+                        format!("waypoint {i} has a {part} but waypoint 0 has none: give it in every waypoint or in none"),
+                    ));
+                }
+                None => {
+                    return Err(check.error(
+                        &format!("{key}[{i}]"),
+                        format!("waypoint {i} has no {part} but waypoint 0 has one: give it in every waypoint or in none"),
+                    ));
+                }
+            }
+        }
+    }
+    if !orientation && !angles.is_empty() {
+        return Err(check.error(
+            &format!("{key}[0].rpy"),
+            "a position-only task (orientation = false) has no orientation to follow",
+        ));
+    }
+    let positions = (!positions.is_empty()).then_some(positions.as_slice());
+    let angles = (!angles.is_empty()).then_some(angles.as_slice());
+    PoseTrajectory::from_waypoints(&times, positions, angles)
+        .map_err(|e| check.error(key, e.to_string()))
 }

@@ -21,8 +21,9 @@
 //! inside an allocation-free control loop.
 //!
 //! A frame in space (an end effector) follows a [`TaskTrajectory`]: its desired pose, twist and
-//! acceleration in world coordinates, from a Rust function ([`ClosureTask`]) or coordinate by coordinate
-//! from joint-like trajectories of its position and roll, pitch, yaw ([`PoseTrajectory`]).
+//! acceleration in world coordinates, from a Rust function ([`ClosureTask`]), coordinate by coordinate
+//! from joint-like trajectories of its position and roll, pitch, yaw ([`PoseTrajectory`]), or through
+//! waypoints with times ([`PoseTrajectory::from_waypoints`], the orientation by a [`RotationSpline`]).
 //!
 //! ```
 //! use vdc_dynamics::trajectory::{ExpressionTrajectory, JointTrajectory};
@@ -48,7 +49,7 @@ pub use closure::ClosureTrajectory;
 pub use expression::ExpressionTrajectory;
 pub use formula::NESTING_LIMIT;
 pub use spline::SampledTrajectory;
-pub use task::{ClosureTask, PoseTrajectory, TaskState, TaskTrajectory};
+pub use task::{ClosureTask, PoseTrajectory, RotationSpline, TaskState, TaskTrajectory};
 
 /// Desired position of one joint at one instant, with its first two time derivatives.
 ///

@@ -1,4 +1,4 @@
-//! A natural cubic spline through `(time, position)` samples.
+//! A cubic spline through `(time, position)` samples: natural, or with given end velocities.
 
 use super::{DesiredState, JointTrajectory, TrajectoryError};
 
@@ -33,34 +33,49 @@ impl SampledTrajectory {
     /// A [`TrajectoryError`] when the slices differ in length, hold fewer than two
     /// samples, contain a non-finite value or times that do not strictly increase.
     pub fn new(times: &[f64], positions: &[f64]) -> Result<Self, TrajectoryError> {
-        if times.len() != positions.len() {
-            return Err(TrajectoryError::SampleCountMismatch {
-                times: times.len(),
-                positions: positions.len(),
-            });
-        }
-        if times.len() < 2 {
-            return Err(TrajectoryError::TooFewSamples { count: times.len() });
-        }
-        for (index, (&time, &position)) in times.iter().zip(positions).enumerate() {
-            if !time.is_finite() || !position.is_finite() {
-                return Err(TrajectoryError::NonFiniteSample {
-                    index,
-                    time,
-                    position,
-                });
-            }
-        }
-        for (index, pair) in times.windows(2).enumerate() {
-            if pair[1] <= pair[0] {
-                return Err(TrajectoryError::NonIncreasingTimes {
-                    index: index + 1,
-                    time: pair[1],
-                    previous: pair[0],
-                });
-            }
-        }
-        let curvatures = natural_spline_curvatures(times, positions);
+        check_samples(times, positions)?;
+        Self::with_curvatures(
+            times,
+            positions,
+            natural_spline_curvatures(times, positions),
+        )
+    }
+
+    /// Builds the cubic spline through the samples whose velocity is `start_velocity` at the first
+    /// sample and `end_velocity` at the last (the "clamped" end condition) instead of a zero
+    /// acceleration there. With both 0 the trajectory starts and ends at rest, so that holding the
+    /// last position afterwards keeps the velocity continuous.
+    ///
+    /// ```
+    /// use vdc_dynamics::trajectory::{JointTrajectory, SampledTrajectory};
+    ///
+    /// let reach = SampledTrajectory::clamped(&[0.0, 1.0, 2.0], &[0.0, 1.0, 0.5], 0.0, 0.0)?;
+    /// assert_eq!(reach.evaluate(0.0).velocity, 0.0);
+    /// assert!(reach.evaluate(2.0).velocity.abs() < 1e-12);
+    /// # Ok::<(), vdc_dynamics::trajectory::TrajectoryError>(())
+    /// ```
+    ///
+    /// # Errors
+    ///
+    /// As [`SampledTrajectory::new`], and [`TrajectoryError::NonFiniteSpline`] for a non-finite end
+    /// velocity.
+    pub fn clamped(
+        times: &[f64],
+        positions: &[f64],
+        start_velocity: f64,
+        end_velocity: f64,
+    ) -> Result<Self, TrajectoryError> {
+        check_samples(times, positions)?;
+        let curvatures = clamped_spline_curvatures(times, positions, start_velocity, end_velocity);
+        Self::with_curvatures(times, positions, curvatures)
+    }
+
+    /// The spline of checked samples with the given second derivatives at them.
+    fn with_curvatures(
+        times: &[f64],
+        positions: &[f64],
+        curvatures: Vec<f64>,
+    ) -> Result<Self, TrajectoryError> {
         if curvatures.iter().any(|c| !c.is_finite()) {
             return Err(TrajectoryError::NonFiniteSpline);
         }
@@ -116,6 +131,93 @@ impl JointTrajectory for SampledTrajectory {
             acceleration: a * c0 + b * c1,
         }
     }
+}
+
+/// Refuses samples no spline goes through: lengths that differ, fewer than two, a non-finite number,
+/// times that do not strictly increase.
+fn check_samples(times: &[f64], positions: &[f64]) -> Result<(), TrajectoryError> {
+    if times.len() != positions.len() {
+        return Err(TrajectoryError::SampleCountMismatch {
+            times: times.len(),
+            positions: positions.len(),
+        });
+    }
+    if times.len() < 2 {
+        return Err(TrajectoryError::TooFewSamples { count: times.len() });
+    }
+    for (index, (&time, &position)) in times.iter().zip(positions).enumerate() {
+        if !time.is_finite() || !position.is_finite() {
+            return Err(TrajectoryError::NonFiniteSample {
+                index,
+                time,
+                position,
+            });
+        }
+    }
+    for (index, pair) in times.windows(2).enumerate() {
+        if pair[1] <= pair[0] {
+            return Err(TrajectoryError::NonIncreasingTimes {
+                index: index + 1,
+                time: pair[1],
+                previous: pair[0],
+            });
+        }
+    }
+    Ok(())
+}
+
+/// Second derivatives `M_i` at the samples of the cubic spline through them with velocities `v_0`, `v_1`
+/// at the ends. With `h_i` the interval widths and `s_i` their slopes, continuity of the velocity at the
+/// interior samples and the end velocities give the tridiagonal, diagonally dominant system
+///
+/// ```text
+/// 2 h_0 M_0 + h_0 M_1                                = 6 (s_0 − v_0)
+/// h_(i−1) M_(i−1) + 2 (h_(i−1) + h_i) M_i + h_i M_(i+1) = 6 (s_i − s_(i−1))
+/// h_(n−2) M_(n−2) + 2 h_(n−2) M_(n−1)                = 6 (v_1 − s_(n−2))
+/// ```
+///
+/// solved by forward elimination and back substitution.
+fn clamped_spline_curvatures(times: &[f64], positions: &[f64], v0: f64, v1: f64) -> Vec<f64> {
+    let n = times.len();
+    let width = |i: usize| times[i + 1] - times[i];
+    let slope = |i: usize| (positions[i + 1] - positions[i]) / width(i);
+    // Row i: lower[i] M_(i−1) + diagonal[i] M_i + upper[i] M_(i+1) = rhs[i].
+    let row = |i: usize| -> (f64, f64, f64, f64) {
+        if i == 0 {
+            (0.0, 2.0 * width(0), width(0), 6.0 * (slope(0) - v0))
+        } else if i == n - 1 {
+            let h = width(n - 2);
+            (h, 2.0 * h, 0.0, 6.0 * (v1 - slope(n - 2)))
+        } else {
+            let (below, above) = (width(i - 1), width(i));
+            (
+                below,
+                2.0 * (below + above),
+                above,
+                6.0 * (slope(i) - slope(i - 1)),
+            )
+        }
+    };
+    // After elimination, row i reads: M_i + upper[i] M_(i+1) = rhs[i].
+    let mut upper = vec![0.0; n];
+    let mut rhs = vec![0.0; n];
+    for i in 0..n {
+        let (lower, diagonal, up, right) = row(i);
+        let (previous_upper, previous_rhs) = if i == 0 {
+            (0.0, 0.0)
+        } else {
+            (upper[i - 1], rhs[i - 1])
+        };
+        let pivot = diagonal - lower * previous_upper;
+        upper[i] = up / pivot;
+        rhs[i] = (right - lower * previous_rhs) / pivot;
+    }
+    let mut curvatures = vec![0.0; n];
+    curvatures[n - 1] = rhs[n - 1];
+    for i in (0..n - 1).rev() {
+        curvatures[i] = rhs[i] - upper[i] * curvatures[i + 1];
+    }
+    curvatures
 }
 
 /// Second derivatives at the samples of the natural cubic spline through them.
@@ -320,6 +422,56 @@ mod tests {
         assert!(matches!(
             SampledTrajectory::new(&[0.0, 2.0, 1.0], &[0.0, 1.0, 2.0]).unwrap_err(),
             TrajectoryError::NonIncreasingTimes { index: 2, .. }
+        ));
+    }
+
+    #[test]
+    fn a_clamped_spline_is_the_cubic_with_its_end_velocities() {
+        // A cubic is the clamped spline through its own samples with its own end velocities: the
+        // interpolation is exact everywhere, ends included.
+        let times = [0.0, 0.3, 0.8, 1.1, 2.0];
+        let positions: Vec<f64> = times.iter().map(|&t| cubic(t)).collect();
+        let velocity = |t: f64| 3.0 * t * t - 4.0 * t + 0.5;
+        let spline =
+            SampledTrajectory::clamped(&times, &positions, velocity(0.0), velocity(2.0)).unwrap();
+        for i in 0..=40 {
+            let t = 2.0 * f64::from(i) / 40.0;
+            let got = spline.evaluate(t);
+            assert_close(got.position, cubic(t), 1e-13, &format!("position at {t}"));
+            assert_close(
+                got.velocity,
+                velocity(t),
+                1e-12,
+                &format!("velocity at {t}"),
+            );
+            assert_close(
+                got.acceleration,
+                6.0 * t - 4.0,
+                1e-11,
+                &format!("acceleration at {t}"),
+            );
+        }
+        // At rest at both ends, through two samples too; then held without a velocity jump.
+        for times in [&[0.0, 1.5][..], &[0.0, 0.5, 1.5, 2.0][..]] {
+            let positions: Vec<f64> = times.iter().map(|t| t * t).collect();
+            let spline = SampledTrajectory::clamped(times, &positions, 0.0, 0.0).unwrap();
+            let end = *times.last().unwrap();
+            assert_close(spline.evaluate(0.0).velocity, 0.0, 1e-12, "start");
+            assert_close(spline.evaluate(end).velocity, 0.0, 1e-12, "end");
+            assert_close(
+                spline.evaluate(end).position,
+                end * end,
+                1e-12,
+                "last sample",
+            );
+        }
+        assert!(matches!(
+            SampledTrajectory::clamped(&[0.0, 1.0], &[0.0, 1.0], f64::NAN, 0.0).unwrap_err(),
+            TrajectoryError::NonFiniteSpline
+        ));
+        assert!(matches!(
+            SampledTrajectory::clamped(&[0.0, 0.0], &[0.0, 1.0], 0.0, 0.0).unwrap_err(),
+            TrajectoryError::NonIncreasingTimes { .. }
         ));
     }
 }
