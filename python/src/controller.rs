@@ -7,7 +7,10 @@ use numpy::PyArray1;
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 use pyo3::types::{PyMapping, PyString};
-use vdc::dynamics::gains::{adaptation_gains, derive_gains};
+use vdc::dynamics::gains::{adaptation_gains, derive_gains, free_flying_gains};
+use vdc::dynamics::trajectory::RpyPoseTrajectory;
+use vdc::dynamics::{BaseGains, floating::BaseState};
+use vdc::graph::nalgebra::Rotation3;
 use vdc::prelude::{
     BoundRule, ConstantTrajectory, ControllerSettings, DesiredState, ExpressionTrajectory,
     GainRule, JointTrajectory, ParameterLayout, Parameterization, Robot as LibRobot, VdcController,
@@ -512,6 +515,195 @@ impl Controller {
             out.set_item(name, d)?;
         }
         Ok(out)
+    }
+
+    /// Tells the controller a floating base's measured motion before a :meth:`step`: its ``pose``
+    /// (4×4, world), ``velocity`` ``[v; ω]`` and ``acceleration`` ``d/dt [v; ω]`` (base frame, linear
+    /// first; zeros by default). A free-floating base's required velocity is its measured one and its
+    /// acceleration enters the first bodies' ``d/dt V_r`` (a free-flying base does not use it).
+    #[pyo3(signature = (pose, velocity, acceleration = None))]
+    fn set_base_motion(
+        &mut self,
+        pose: &Bound<'_, PyAny>,
+        velocity: &Bound<'_, PyAny>,
+        acceleration: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<()> {
+        let state = BaseState {
+            pose: convert::pose(pose, "pose")?,
+            velocity: convert::spatial(velocity, "velocity")?,
+        };
+        let acceleration = match acceleration {
+            Some(a) => convert::spatial(a, "acceleration")?,
+            None => vdc::prelude::SpatialVector::zeros(),
+        };
+        check(self.inner.set_base_motion(&state, &acceleration))
+    }
+
+    /// Makes the floating base free-flying: thrusters or reaction wheels drive it along a desired pose,
+    /// the base is one more controlled body with its parameters (the root link's) adapted like every
+    /// body's, and every :meth:`step` then computes a wrench command, :attr:`base_wrench`. Each step needs
+    /// the base's measured motion first (:meth:`set_base_motion`).
+    ///
+    /// ``desired_position`` (x, y, z, world, m) and ``desired_rpy`` (roll, pitch, yaw, rad:
+    /// ``R = Rz(yaw) Ry(pitch) Rx(roll)``) are three trajectories each, like a joint's (expressions in
+    /// ``t``, numbers or callables); omitted, they hold ``initial_pose`` (4×4, identity by default).
+    /// ``gains`` maps ``lambda`` (1/s), ``k_body`` (one number or the 6 diagonal entries) and ``rho``
+    /// (one number or one per base parameter); unset ones follow the library's rule for the root link at
+    /// ``control_rate`` (Hz).
+    #[pyo3(signature = (desired_position = None, desired_rpy = None, *, initial_pose = None,
+        gains = None, control_rate = 1000.0))]
+    fn set_free_flying(
+        &mut self,
+        desired_position: Option<&Bound<'_, PyAny>>,
+        desired_rpy: Option<&Bound<'_, PyAny>>,
+        initial_pose: Option<&Bound<'_, PyAny>>,
+        gains: Option<&Bound<'_, PyMapping>>,
+        control_rate: f64,
+    ) -> PyResult<()> {
+        let initial = match initial_pose {
+            Some(p) => convert::pose(p, "initial_pose")?,
+            None => vdc::prelude::Transform::identity(),
+        };
+        let p = initial.translation;
+        let (roll, pitch, yaw) = Rotation3::from_matrix_unchecked(initial.rotation).euler_angles();
+        let coordinates = |given: Option<&Bound<'_, PyAny>>,
+                           names: [&str; 3],
+                           hold: [f64; 3]|
+         -> PyResult<[Box<dyn JointTrajectory>; 3]> {
+            let mut out: Vec<Box<dyn JointTrajectory>> = Vec::with_capacity(3);
+            match given {
+                Some(list) => {
+                    let items: Vec<Bound<'_, PyAny>> = list.extract().map_err(|_| {
+                        PyTypeError::new_err(format!(
+                            "{}: expected three trajectories, got {}",
+                            names[0].split('.').next().unwrap_or("base"),
+                            convert::type_name(list)
+                        ))
+                    })?;
+                    if items.len() != 3 {
+                        return Err(invalid_argument(format!(
+                            "{}: expected three trajectories, got {}",
+                            names[0].split('.').next().unwrap_or("base"),
+                            items.len()
+                        )));
+                    }
+                    for (name, item) in names.iter().zip(&items) {
+                        out.push(trajectory(name, item, &self.failure)?);
+                    }
+                }
+                None => {
+                    for value in hold {
+                        out.push(Box::new(ConstantTrajectory(value)));
+                    }
+                }
+            }
+            let [a, b, c]: [Box<dyn JointTrajectory>; 3] = out
+                .try_into()
+                .map_err(|_| invalid_argument("expected three trajectories"))?;
+            Ok([a, b, c])
+        };
+        let position = coordinates(
+            desired_position,
+            [
+                "desired_position.x",
+                "desired_position.y",
+                "desired_position.z",
+            ],
+            [p.x, p.y, p.z],
+        )?;
+        let rpy = coordinates(
+            desired_rpy,
+            ["desired_rpy.roll", "desired_rpy.pitch", "desired_rpy.yaw"],
+            [roll, pitch, yaw],
+        )?;
+        let mut base_gains: BaseGains = check(free_flying_gains(
+            self.inner.robot(),
+            control_rate,
+            &GainRule::default(),
+            self.inner.layout().parameterization(),
+            1.0,
+        ))?;
+        if let Some(gains) = gains {
+            for item in gains.items()?.iter() {
+                let (key, value): (String, Bound<'_, PyAny>) = item.extract()?;
+                let at = format!("gains['{key}']");
+                match key.as_str() {
+                    "lambda" => base_gains.lambda = number(&value, &at)?,
+                    "k_body" => {
+                        base_gains.k_body = match value.extract::<f64>() {
+                            Ok(k) => [k; 6],
+                            Err(_) => convert::fixed::<6>(&value, &at)?,
+                        }
+                    }
+                    "rho" => match value.extract::<f64>() {
+                        Ok(rho) => base_gains.rho.fill(rho),
+                        Err(_) => base_gains.rho = convert::vector(&value, &at)?,
+                    },
+                    _ => {
+                        return Err(invalid_argument(format!(
+                            "gains: unknown key '{key}' (expected lambda, k_body, rho)"
+                        )));
+                    }
+                }
+            }
+        }
+        let target = RpyPoseTrajectory::new(position, rpy);
+        let result = self.inner.set_free_flying(Box::new(target), base_gains);
+        if let Some(failure) = self.failure.lock().ok().and_then(|mut slot| slot.take()) {
+            return Err(failure);
+        }
+        check(result)
+    }
+
+    /// A free-flying base's wrench command of the last :meth:`step` (``[f; n]``, base frame, moment about
+    /// its origin), to be held on the base until the next step; ``None`` unless free-flying.
+    #[getter]
+    fn base_wrench<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray1<f64>>> {
+        self.inner
+            .base_wrench()
+            .map(|w| convert::array(py, w.as_slice()))
+    }
+
+    /// A free-flying base's pose errors of the last :meth:`step`, as a dict: ``position_error``
+    /// (``p_d - p``, world, m), ``orientation_error`` (twice the attitude error's quaternion vector part,
+    /// base frame) and ``angle_error`` (rad); ``None`` unless free-flying.
+    #[getter]
+    fn base_control<'py>(
+        &self,
+        py: Python<'py>,
+    ) -> PyResult<Option<Bound<'py, pyo3::types::PyDict>>> {
+        let Some(c) = self.inner.base_control() else {
+            return Ok(None);
+        };
+        let out = pyo3::types::PyDict::new(py);
+        out.set_item(
+            "position_error",
+            convert::array(py, c.position_error.as_slice()),
+        )?;
+        out.set_item(
+            "orientation_error",
+            convert::array(py, c.orientation_error.as_slice()),
+        )?;
+        out.set_item("angle_error", c.angle_error)?;
+        Ok(Some(out))
+    }
+
+    /// A free-flying base's current estimates (the root link's parameters, in the parameterization's
+    /// order); ``None`` unless free-flying.
+    #[getter]
+    fn base_parameters<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray1<f64>>> {
+        self.inner
+            .base_parameters()
+            .map(|p| convert::array(py, &p.estimate))
+    }
+
+    /// A free-flying base's nominal parameters (the controller's robot's root link), in the order of
+    /// :attr:`base_parameters`; ``None`` unless free-flying.
+    #[getter]
+    fn base_nominal_parameters<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray1<f64>>> {
+        self.inner
+            .base_nominal_parameters()
+            .map(|p| convert::array(py, p))
     }
 
     fn __repr__(&self) -> String {

@@ -509,6 +509,9 @@ impl Robot {
     }
 }
 
+/// A pose (4×4) and a velocity (6).
+type ArrayPose<'py> = (Bound<'py, PyArray2<f64>>, Bound<'py, PyArray1<f64>>);
+
 /// The simulated robot: its true dynamics integrated by RK4 with the efforts held over each step
 /// (zero-order hold), as a controller's plant in a loop of one's own.
 #[pyclass(module = "vdc")]
@@ -519,13 +522,18 @@ pub struct Plant {
 #[pymethods]
 impl Plant {
     /// The plant of ``robot`` (its inertias, actuators and gravity are the truth), at ``(q0, qd0)``
-    /// (``qd0`` zeros by default), time 0.
+    /// (``qd0`` zeros by default), time 0. With ``base_pose`` (4×4, world; identity by default) or
+    /// ``base_velocity`` (``[v; ω]`` in the base frame, linear first; zeros by default) the root link
+    /// floats free from that state, driven only by the wrench of :meth:`set_base_wrench` (zero: a
+    /// free-floating space robot).
     #[new]
-    #[pyo3(signature = (robot, q0, qd0 = None))]
+    #[pyo3(signature = (robot, q0, qd0 = None, *, base_pose = None, base_velocity = None))]
     fn new(
         robot: &Robot,
         q0: &Bound<'_, PyAny>,
         qd0: Option<&Bound<'_, PyAny>>,
+        base_pose: Option<&Bound<'_, PyAny>>,
+        base_velocity: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Plant> {
         let model = robot.inner.model();
         let q0 = joint_values(model, q0, "q0")?;
@@ -533,12 +541,80 @@ impl Plant {
             Some(v) => joint_values(model, v, "qd0")?.as_slice().to_vec(),
             None => vec![0.0; model.dof()],
         };
-        let plant = check(LibPlant::new(
+        let mut plant = check(LibPlant::new(
             robot.inner.as_ref().clone(),
             q0.as_slice(),
             &qd0,
         ))?;
+        if base_pose.is_some() || base_velocity.is_some() {
+            let base = BaseState {
+                pose: match base_pose {
+                    Some(p) => convert::pose(p, "base_pose")?,
+                    None => Transform::identity(),
+                },
+                velocity: match base_velocity {
+                    Some(v) => convert::spatial(v, "base_velocity")?,
+                    None => SpatialVector::zeros(),
+                },
+            };
+            plant = check(plant.with_floating_base(&base))?;
+        }
         Ok(Plant { inner: plant })
+    }
+
+    /// A floating base's ``(pose, velocity)`` now: the 4×4 pose in the world and ``[v; ω]`` in the base
+    /// frame; ``None`` for a base welded to the world.
+    #[getter]
+    fn base<'py>(&self, py: Python<'py>) -> Option<ArrayPose<'py>> {
+        self.inner.base().map(|b| {
+            (
+                convert::pose_array(py, &b.pose),
+                convert::array(py, b.velocity.as_slice()),
+            )
+        })
+    }
+
+    /// A floating base's acceleration ``d/dt [v; ω]`` (base frame) at the current state under the efforts
+    /// and base wrench last applied, as an inertial measurement unit on the base reads it; ``None`` for a
+    /// fixed base.
+    #[getter]
+    fn base_acceleration<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray1<f64>>> {
+        self.inner
+            .base()
+            .map(|_| convert::array(py, self.inner.base_acceleration().as_slice()))
+    }
+
+    /// Holds the wrench ``[f; n]`` on a floating base (base frame, moment about its origin: thrusters,
+    /// reaction wheels) from the next :meth:`advance` on. Raises :class:`DynamicsError` for a fixed base.
+    fn set_base_wrench(&mut self, wrench: &Bound<'_, PyAny>) -> PyResult<()> {
+        let wrench = convert::spatial(wrench, "wrench")?;
+        check(self.inner.set_base_wrench(&wrench))
+    }
+
+    /// A floating robot's momentum now, in the world frame, as a dict: ``linear`` (total linear
+    /// momentum, kg·m/s), ``angular`` (about the system's mass centre, kg·m²/s), their scales
+    /// ``linear_scale``, ``angular_scale`` (the sums of the bodies' own momentum magnitudes), and the
+    /// impulse of the external wrenches since the base was freed, ``linear_impulse`` (base wrench and
+    /// gravity) and ``angular_impulse`` (the base wrench's moment about the mass centre): ``linear -
+    /// linear_impulse`` and ``angular - angular_impulse`` are conserved. ``None`` for a fixed base.
+    fn momentum<'py>(&mut self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
+        let Some(m) = self.inner.momentum() else {
+            return Ok(None);
+        };
+        let out = PyDict::new(py);
+        out.set_item("linear", convert::array(py, m.linear.as_slice()))?;
+        out.set_item("angular", convert::array(py, m.angular.as_slice()))?;
+        out.set_item("linear_scale", m.linear_scale)?;
+        out.set_item("angular_scale", m.angular_scale)?;
+        out.set_item(
+            "linear_impulse",
+            convert::array(py, m.linear_impulse.as_slice()),
+        )?;
+        out.set_item(
+            "angular_impulse",
+            convert::array(py, m.angular_impulse.as_slice()),
+        )?;
+        Ok(Some(out))
     }
 
     /// Joint positions now.

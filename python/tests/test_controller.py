@@ -1,6 +1,7 @@
 """The controller in a loop of one's own: a closed loop of Plant and Controller stepped from Python
 tracks its trajectories, Python callables drive it exactly as the equivalent expressions do, and the
-loop gives what the library's own simulation of the same scenario gives."""
+loop gives what the library's own simulation of the same scenario gives, with a fixed base and with a
+free-flying one; a floating plant keeps its momentum balance."""
 
 import math
 
@@ -153,3 +154,94 @@ def test_the_parameterization_sets_the_number_of_estimates(parameterization, per
         robot, {n: 0.0 for n in robot.joint_names}, parameterization=parameterization
     )
     assert controller.parameters.shape == (6 * (per_body + 2),)
+
+
+FLYING_BASE = """mode = "free-flying"
+desired_position = ["0.05 * (1 - cos(2 * pi * t / 10))", "0.02 * (1 - cos(2 * pi * t / 5))", "0"]
+desired_rpy = ["0", "0", "0.1 * (1 - cos(2 * pi * t / 10))"]
+lambda = 5.0
+k_body = [400.0, 400.0, 400.0, 20.0, 20.0, 20.0]"""
+
+
+def test_a_free_flying_loop_gives_what_the_library_simulation_gives(tmp_path):
+    """The paper's robot with a free-flying base, run by vdc.simulate and by a loop of a floating Plant
+    and a free-flying Controller in Python: measure the base, step, hold the wrench and the efforts."""
+    scenario = (ROBOTS / "dual_arm_3link" / "space.toml").read_text()
+    scenario = scenario.replace('robot = "robot.urdf"', f'robot = "{DUAL_ARM.as_posix()}"')
+    scenario = scenario.replace("duration = 20.0", "duration = 0.5")
+    scenario = scenario.replace('mode = "free-floating"', FLYING_BASE)
+    path = tmp_path / "flying.toml"
+    path.write_text(scenario)
+    run = vdc.simulate(path, certificate=False)
+    assert run["summary"]["base"]["mode"] == "free-flying"
+
+    robot = paper_robot()
+    controller = vdc.Controller(robot, DESIRED, GAINS, bounds=BOUNDS, coulomb_smoothing=0.01)
+    controller.set_free_flying(
+        ["0.05 * (1 - cos(2 * pi * t / 10))", "0.02 * (1 - cos(2 * pi * t / 5))", 0.0],
+        [0.0, 0.0, "0.1 * (1 - cos(2 * pi * t / 10))"],
+        gains={"lambda": 5.0, "k_body": [400.0, 400.0, 400.0, 20.0, 20.0, 20.0], "rho": 500.0},
+    )
+    plant = vdc.Plant(robot, run["q"][0], run["qd"][0], base_pose=np.eye(4))
+    for k, t in enumerate(run["time"]):
+        pose, velocity = plant.base
+        controller.set_base_motion(pose, velocity)
+        tau = controller.step(t, plant.q, plant.qd)
+        np.testing.assert_allclose(plant.q, run["q"][k], rtol=0, atol=1e-12)
+        np.testing.assert_allclose(tau, run["tau"][k], rtol=0, atol=1e-9)
+        plant.set_base_wrench(controller.base_wrench)
+        if k + 1 < len(run["time"]):
+            plant.advance(tau, 1e-3, 2)
+    final = run["summary"]["base"]["final_pose"]
+    pose, _ = plant.base
+    np.testing.assert_allclose(pose[:3, 3], final[:3], rtol=0, atol=1e-12)
+    assert controller.base_control["angle_error"] < 1e-2, controller.base_control
+    # The torso's estimates are adapted from half the root link's nominal parameters.
+    nominal = controller.base_nominal_parameters
+    assert nominal[0] == 100.0  # the URDF's base mass, kg
+    assert not np.allclose(controller.base_parameters, 0.5 * nominal)
+    assert run["summary"]["base"]["estimates"]["base"]["m"]["final"] == controller.base_parameters[0]
+
+
+def test_a_floating_plant_keeps_its_momentum_balance():
+    """A free-floating robot driven by its joints keeps its momentum; with a base wrench, the momentum
+    changes by the impulse the plant integrates (Newton's and Euler's laws for the whole robot)."""
+    robot = paper_robot()
+    plant = vdc.Plant(robot, np.zeros(6), base_velocity=[0.0, 0.0, 0.0, 0.0, 0.0, 0.1])
+    assert vdc.Plant(robot, np.zeros(6)).base is None
+    assert vdc.Plant(robot, np.zeros(6)).momentum() is None
+    start = plant.momentum()
+    for k in range(200):
+        plant.advance(np.full(6, math.sin(0.05 * k)), 1e-3, 2)
+    m = plant.momentum()
+    drift = np.abs(m["angular"] - start["angular"]).max() / m["angular_scale"]
+    # Measured: 1.6e-15 relative to the bodies' own momenta after 0.2 s.
+    assert drift < 5e-15, drift
+    assert np.abs(plant.base[1]).max() > 1e-3
+    plant.set_base_wrench([5.0, -3.0, 0.0, 0.0, 0.0, 2.0])
+    start = plant.momentum()
+    for _ in range(200):
+        plant.advance(np.zeros(6), 1e-3, 2)
+    m = plant.momentum()
+    change = m["angular"] - start["angular"]
+    impulse = m["angular_impulse"] - start["angular_impulse"]
+    assert np.abs(change).max() > 0.1, change
+    balance = np.abs(change - impulse).max() / m["angular_scale"]
+    # Measured: 7.6e-16 relative, the momentum itself changing by 0.11 of its scale.
+    assert balance < 3e-15, balance
+    assert plant.base_acceleration.shape == (6,)
+    with pytest.raises(vdc.DynamicsError, match="fixed"):
+        vdc.Plant(robot, np.zeros(6)).set_base_wrench(np.zeros(6))
+
+
+def test_bad_free_flying_arguments_name_the_argument():
+    controller = vdc.Controller(paper_robot(), DESIRED, GAINS)
+    with pytest.raises(vdc.DynamicsError, match="desired_position: expected three trajectories, got 2"):
+        controller.set_free_flying(["0", "0"])
+    with pytest.raises(vdc.TrajectoryError, match="desired_rpy.pitch"):
+        controller.set_free_flying(None, ["0", "sin(", "0"])
+    with pytest.raises(vdc.DynamicsError, match="unknown key 'lamda'"):
+        controller.set_free_flying(gains={"lamda": 1.0})
+    with pytest.raises(vdc.DynamicsError, match="one rho per base parameter"):
+        controller.set_free_flying(gains={"rho": [1.0, 2.0]})
+    assert controller.base_wrench is None and controller.base_parameters is None

@@ -242,8 +242,30 @@ class Robot:
 class Plant:
     """The simulated robot: true dynamics integrated by RK4 with the efforts held over each step."""
 
-    def __init__(self, robot: Robot, q0: JointValues, qd0: Optional[JointValues] = None) -> None:
-        """The plant of ``robot`` (the truth) at ``(q0, qd0)`` (``qd0`` zeros by default), time 0."""
+    def __init__(
+        self,
+        robot: Robot,
+        q0: JointValues,
+        qd0: Optional[JointValues] = None,
+        *,
+        base_pose: Optional[Pose] = None,
+        base_velocity: Optional[npt.ArrayLike] = None,
+    ) -> None:
+        """The plant of ``robot`` (the truth) at ``(q0, qd0)`` (``qd0`` zeros by default), time 0. With
+        ``base_pose`` (4x4, world) or ``base_velocity`` (``[v; w]``, base frame) the root link floats
+        free, driven only by :meth:`set_base_wrench`."""
+    @property
+    def base(self) -> Optional[tuple[FloatArray, FloatArray]]:
+        """A floating base's ``(pose 4x4, velocity [v; w])`` now; ``None`` for a fixed base."""
+    @property
+    def base_acceleration(self) -> Optional[FloatArray]:
+        """A floating base's acceleration ``d/dt [v; w]`` (base frame), as an IMU reads it; ``None`` if fixed."""
+    def set_base_wrench(self, wrench: npt.ArrayLike) -> None:
+        """Holds the wrench ``[f; n]`` (base frame, about its origin) on a floating base from the next advance."""
+    def momentum(self) -> Optional[dict[str, Any]]:
+        """A floating robot's momentum (world frame): ``linear``, ``angular`` (about the mass centre), their
+        scales ``linear_scale``, ``angular_scale``, and the external impulse since the base was freed,
+        ``linear_impulse``, ``angular_impulse``; ``None`` for a fixed base."""
     @property
     def q(self) -> FloatArray:
         """Joint positions now."""
@@ -297,6 +319,32 @@ class Controller:
     @property
     def gains(self) -> dict[str, dict[str, Any]]:
         """The gains of every joint: lambda, k_joint, k_body (6), rho_body, rho_joint."""
+    def set_base_motion(self, pose: Pose, velocity: npt.ArrayLike, acceleration: Optional[npt.ArrayLike] = None) -> None:
+        """Tells the controller a floating base's measured pose (4x4), velocity and acceleration (base frame)."""
+    def set_free_flying(
+        self,
+        desired_position: Optional[Sequence[Trajectory]] = None,
+        desired_rpy: Optional[Sequence[Trajectory]] = None,
+        *,
+        initial_pose: Optional[Pose] = None,
+        gains: Optional[Mapping[str, Any]] = None,
+        control_rate: float = 1000.0,
+    ) -> None:
+        """Makes the floating base free-flying along a desired pose (three trajectories each for the world
+        position and roll, pitch, yaw; omitted: hold ``initial_pose``), its parameters adapted; ``gains``
+        maps ``lambda``, ``k_body``, ``rho`` (unset: the library's rule)."""
+    @property
+    def base_wrench(self) -> Optional[FloatArray]:
+        """A free-flying base's wrench command ``[f; n]`` of the last step (base frame); ``None`` otherwise."""
+    @property
+    def base_control(self) -> Optional[dict[str, Any]]:
+        """A free-flying base's ``position_error``, ``orientation_error`` and ``angle_error`` of the last step."""
+    @property
+    def base_parameters(self) -> Optional[FloatArray]:
+        """A free-flying base's current estimates; ``None`` otherwise."""
+    @property
+    def base_nominal_parameters(self) -> Optional[FloatArray]:
+        """A free-flying base's nominal parameters (the root link's); ``None`` otherwise."""
 
 class SimulationResult(TypedDict):
     summary: dict[str, Any]
