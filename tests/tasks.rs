@@ -3,7 +3,8 @@
 //! holds; an arm driven out through its stretched, singular configuration and back stays finite, keeps
 //! its joint rates bounded and recovers; the same table tracks on robots it was not written for (Panda,
 //! Romeo, TIAGo) with the default gains; a run draws each task's paths and pose errors; waypoints with
-//! times are followed through; bad task tables are errors naming the key and its line.
+//! times are followed through; the paper's robot tracks its Fig. 8 end-effector paths given as planar
+//! tasks (x, y, yaw); bad task tables are errors naming the key and its line.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -561,6 +562,45 @@ fn bad_task_tables_name_the_key_and_its_line() {
         unknown_key.contains("unknown field `speed`"),
         "{unknown_key}"
     );
+    // Axes.
+    let axes = |list: &str| {
+        parse_edited(|t| t.replace("[tasks.arm2]", &format!("[tasks.arm2]\naxes = [{list}]")))
+    };
+    assert_eq!(axes("\"x\", \"y\", \"yaw\""), "parsed");
+    let unknown_axis = axes("\"x\", \"w\"");
+    assert!(
+        unknown_axis.contains("tasks.arm2.axes: unknown axis \"w\""),
+        "{unknown_axis}"
+    );
+    let twice = axes("\"x\", \"x\"");
+    assert!(
+        twice.contains("tasks.arm2.axes: axis \"x\" is named twice"),
+        "{twice}"
+    );
+    let none = axes("");
+    assert!(none.contains("tasks.arm2.axes: names no row"), "{none}");
+    let rotation_off = parse_edited(|t| {
+        t.replace(
+            "[tasks.arm2]",
+            "[tasks.arm2]\norientation = false\naxes = [\"x\", \"yaw\"]",
+        )
+    });
+    assert!(
+        rotation_off.contains(
+            "tasks.arm2.axes: a position-only task (orientation = false) follows no rotation"
+        ),
+        "{rotation_off}"
+    );
+    let angles_unused = parse_edited(|t| {
+        t.replace(
+            "[tasks.arm2]",
+            "[tasks.arm2]\naxes = [\"x\", \"y\"]\nrpy = [\"0\", \"0\", \"0\"]",
+        )
+    });
+    assert!(
+        angles_unused.contains("tasks.arm2.rpy: a position-only task"),
+        "{angles_unused}"
+    );
 }
 
 /// A 5 cm circle of a hand (roll 0.1 rad with it) as a `[tasks.ARM]` table, from the start pose.
@@ -652,6 +692,104 @@ fn unseen_robots_track_with_the_same_scenario_form_and_the_defaults() {
             orientation < 3.0 * orientation_measured,
             "{robot}: {orientation:e} rad"
         );
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The tool positions and headings the joint trajectories of the paper's Tables 2 and 3 give at `t`:
+/// `([x, y, heading] left, [x, y, heading] right)`, from the planar three-link forward kinematics (links
+/// of 0.5 m, roots at y = ±0.25 m).
+fn paper_tools(t: f64) -> ([f64; 3], [f64; 3]) {
+    let pi = std::f64::consts::PI;
+    let wave = (pi * t / 5.0 - pi / 2.0).sin();
+    let left = [3.0 * pi / 8.0 - pi / 8.0 * wave, 0.0, 0.0];
+    let right = [
+        pi / 4.0 - pi / 4.0 * wave,
+        pi / 8.0 - pi / 8.0 * wave,
+        pi / 4.0 - pi / 4.0 * wave,
+    ];
+    let tool = |q: [f64; 3], root_y: f64| {
+        let (mut x, mut y, mut heading) = (0.0, root_y, 0.0);
+        for qi in q {
+            heading += qi;
+            x += 0.5 * heading.cos();
+            y += 0.5 * heading.sin();
+        }
+        [x, y, heading]
+    };
+    (tool(left, 0.25), tool(right, -0.25))
+}
+
+#[test]
+fn the_paper_robot_tracks_its_fig8_paths_as_planar_tasks() {
+    let dir = scratch("fig8");
+    let source = root().join("robots/dual_arm_3link/cartesian.toml");
+    let text = std::fs::read_to_string(&source).unwrap();
+    // The example's 20 s (the right arm through its stretched configuration at 5 s and 15 s): the test
+    // profile is optimized, the run takes about a second.
+    let text = text.replace(
+        "robot = \"robot.urdf\"",
+        &format!(
+            "robot = {:?}",
+            root()
+                .join("robots/dual_arm_3link/robot.urdf")
+                .display()
+                .to_string()
+        ),
+    );
+    let scenario = dir.join("cartesian.toml");
+    std::fs::write(&scenario, text).unwrap();
+    let out = dir.join("out");
+    simulate_ok(&scenario, &out, &["--no-plots"]);
+    let summary: Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(
+        summary["stability"]["holds"], true,
+        "{}",
+        summary["stability"]
+    );
+    // The example's formulas are the forward kinematics of the paper's joint tables; z is not a row of
+    // the task, and the heading is compared through the orientation error below.
+    let (header, rows) = read_csv(&out);
+    let header: Vec<&str> = header.iter().map(String::as_str).collect();
+    let time = column(&header, &rows, "t");
+    for (arm, index) in [("left", 0), ("right", 1)] {
+        let (x_d, y_d) = (
+            column(&header, &rows, &format!("{arm}.x_d")),
+            column(&header, &rows, &format!("{arm}.y_d")),
+        );
+        let (x, y) = (
+            column(&header, &rows, &format!("{arm}.x")),
+            column(&header, &rows, &format!("{arm}.y")),
+        );
+        let mut worst: f64 = 0.0;
+        for k in 0..rows.len() {
+            let tools = paper_tools(time[k]);
+            let tool = if index == 0 { tools.0 } else { tools.1 };
+            assert!((x_d[k] - tool[0]).abs() < 1e-12, "{arm}, t = {}", time[k]);
+            assert!((y_d[k] - tool[1]).abs() < 1e-12, "{arm}, t = {}", time[k]);
+            if time[k] >= 10.0 {
+                worst = worst.max((x[k] - tool[0]).hypot(y[k] - tool[1]));
+            }
+        }
+        let task = &summary["tasks"][arm];
+        let position = task["max_position_error_tail_m"].as_f64().unwrap();
+        let heading = task["max_orientation_error_tail_rad"].as_f64().unwrap();
+        eprintln!(
+            "{arm}: tail {position:e} m (from the paper's kinematics {worst:e} m), {heading:e} rad, manipulability {}",
+            task["min_manipulability"]
+        );
+        // The tail error measured against the paper's kinematics is the summary's.
+        assert!((worst - position).abs() <= 1e-9, "{worst} vs {position}");
+        // Measured over the second half: left 3.04e-4 m and 1.87e-4 rad (its path on the workspace
+        // boundary, the arm stretched straight), right 1.35e-4 m and 1.04e-4 rad. Tolerances: 3 × these.
+        let (position_measured, heading_measured) = if index == 0 {
+            (3.04e-4, 1.87e-4)
+        } else {
+            (1.35e-4, 1.04e-4)
+        };
+        assert!(position < 3.0 * position_measured, "{arm}: {position:e} m");
+        assert!(heading < 3.0 * heading_measured, "{arm}: {heading:e} rad");
     }
     let _ = std::fs::remove_dir_all(&dir);
 }

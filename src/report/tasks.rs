@@ -149,7 +149,7 @@ impl TaskTrace {
             let orientation = controller
                 .tasks()
                 .get(k)
-                .is_some_and(|t| t.settings().orientation);
+                .is_some_and(|t| t.settings().follows_orientation());
             let errors = format!("task_errors_{stem}");
             error_figure(dir, &errors, name, s, time, orientation)?;
             stems.push(errors);

@@ -7,7 +7,9 @@
 //! `orientation = false` (the position only), or instead of the formulas
 //! `waypoints = [{ t = 0.0, position = [x, y, z], rpy = [roll, pitch, yaw] }, ...]` (numbers; at least
 //! two, times increasing, each key in every waypoint or in none; a smooth interpolation, see
-//! [`PoseTrajectory::from_waypoints`]), and the gains `lambda`, `singular_threshold`,
+//! [`PoseTrajectory::from_waypoints`]), `axes = ["x", "y", "yaw"]` (the rows of the world twist followed:
+//! `x`, `y`, `z` of the position, `roll`, `pitch`, `yaw` the rotations about the world x, y, z axes; all
+//! six by default), and the gains `lambda`, `singular_threshold`,
 //! `max_damping`, `posture_gain` of [`vdc_dynamics::TaskSettings`].
 
 use std::collections::BTreeMap;
@@ -29,6 +31,7 @@ pub(super) struct TaskSection {
     waypoints: Option<Vec<WaypointSection>>,
     relative: Option<bool>,
     orientation: Option<bool>,
+    axes: Option<Vec<String>>,
     lambda: Option<f64>,
     singular_threshold: Option<f64>,
     max_damping: Option<f64>,
@@ -94,6 +97,18 @@ fn build_task(
         None => arm_tip(check, name, model)?,
     };
     let orientation = section.orientation.unwrap_or(true);
+    let axes = match &section.axes {
+        Some(names) => axis_rows(check, &key("axes"), names)?,
+        None => [true; 6],
+    };
+    if !orientation && axes[3..].iter().any(|&a| a) && section.axes.is_some() {
+        return Err(check.error(
+            &key("axes"),
+            "a position-only task (orientation = false) follows no rotation: leave roll, pitch and yaw out",
+        ));
+    }
+    // Angles are wanted when some rotation row is followed.
+    let orientation = orientation && axes[3..].iter().any(|&a| a);
     let trajectory = match &section.waypoints {
         Some(waypoints) => {
             for (formula, given) in [("position", &section.position), ("rpy", &section.rpy)] {
@@ -122,7 +137,7 @@ fn build_task(
             if !orientation && rpy.is_some() {
                 return Err(check.error(
                     &key("rpy"),
-                    "a position-only task (orientation = false) has no orientation to follow",
+                    "a position-only task (orientation = false, or axes without roll, pitch, yaw) has no orientation to follow",
                 ));
             }
             PoseTrajectory::new(position, rpy)
@@ -140,6 +155,7 @@ fn build_task(
     let settings = TaskSettings {
         lambda: positive("lambda", section.lambda, lambda)?,
         orientation,
+        axes,
         singular_threshold: positive(
             "singular_threshold",
             section.singular_threshold,
@@ -269,11 +285,39 @@ fn waypoint_trajectory(
     if !orientation && !angles.is_empty() {
         return Err(check.error(
             &format!("{key}[0].rpy"),
-            "a position-only task (orientation = false) has no orientation to follow",
+            "a position-only task (orientation = false, or axes without roll, pitch, yaw) has no orientation to follow",
         ));
     }
     let positions = (!positions.is_empty()).then_some(positions.as_slice());
     let angles = (!angles.is_empty()).then_some(angles.as_slice());
     PoseTrajectory::from_waypoints(&times, positions, angles)
         .map_err(|e| check.error(key, e.to_string()))
+}
+
+/// The rows of the world twist named in `axes` (`x`, `y`, `z`, `roll`, `pitch`, `yaw`), each at most
+/// once, at least one.
+fn axis_rows(check: &Checker<'_>, key: &str, names: &[String]) -> Result<[bool; 6], ScenarioError> {
+    const NAMES: [&str; 6] = ["x", "y", "z", "roll", "pitch", "yaw"];
+    if names.is_empty() {
+        return Err(check.error(
+            key,
+            "names no row: give some of \"x\", \"y\", \"z\", \"roll\", \"pitch\", \"yaw\"",
+        ));
+    }
+    let mut rows = [false; 6];
+    for name in names {
+        let Some(r) = NAMES.iter().position(|n| n == name) else {
+            return Err(check.error(
+                key,
+                format!(
+                    "unknown axis {name:?} (the rows of the world twist: \"x\", \"y\", \"z\", \"roll\", \"pitch\", \"yaw\")"
+                ),
+            ));
+        };
+        if rows[r] {
+            return Err(check.error(key, format!("axis {name:?} is named twice")));
+        }
+        rows[r] = true;
+    }
+    Ok(rows)
 }

@@ -32,7 +32,13 @@
 //! `μ² = μ_max² (1 − σ²/ε²)²` while `σ < ε`, else 0 — continuous with its first derivative at `σ = ε`,
 //! and `d(μ²)/dt = −2 μ_max² (1 − σ²/ε²) (d σ²/dt)/ε²` with `d σ²/dt = uᵀ (J̇ Jᵀ + J J̇ᵀ) u` for the
 //! eigenvector `u` of `σ²`. At a singular configuration the rates along the lost direction stay below
-//! `|w|/(2 μ_max)`. A position-only task keeps the three rows of `v` only.
+//! `|w|/(2 μ_max)`.
+//!
+//! **Rows**: a task may follow only some of the six rows of the world twist ([`TaskSettings::axes`];
+//! a position-only task keeps the three rows of `v`, a planar one `x, y` and the rotation about `z`).
+//! The unselected rows of `J`, `J̇`, `w` and `ẇ` are zero and those of `J Jᵀ` get a unit diagonal, so
+//! that `A` stays invertible and `x` is zero there: the formulas above then hold for the selected rows
+//! alone, and the task's dimension is the number of rows selected.
 
 use nalgebra::{
     Cholesky, DVector, Matrix3, Matrix6, Matrix6xX, Rotation3, SymmetricEigen, UnitQuaternion,
@@ -50,6 +56,11 @@ pub struct TaskSettings {
     pub lambda: f64,
     /// Track the orientation too (a 6-D task); `false`: the position of the origin only (3-D).
     pub orientation: bool,
+    /// Which rows of the world twist `[v_x, v_y, v_z, ω_x, ω_y, ω_z]` the task follows (all by default;
+    /// the angular rows count only with [`TaskSettings::orientation`]). A planar arm moving in the world
+    /// x–y plane follows `[true, true, false, false, false, true]`: `x`, `y` and the rotation about `z`.
+    /// At least one row must be selected.
+    pub axes: [bool; 6],
     /// ε: the smallest singular value of `J` (mixed units: m per rad for the position rows) below which
     /// damping enters. Must be below 1.
     pub singular_threshold: f64,
@@ -65,10 +76,24 @@ impl Default for TaskSettings {
         TaskSettings {
             lambda: 10.0,
             orientation: true,
+            axes: [true; 6],
             singular_threshold: 0.04,
             max_damping: 0.04,
             posture_gain: 1.0,
         }
+    }
+}
+
+impl TaskSettings {
+    /// The rows of the world twist the task follows: [`TaskSettings::axes`], without the angular ones
+    /// when [`TaskSettings::orientation`] is off.
+    pub fn rows(&self) -> [bool; 6] {
+        std::array::from_fn(|r| self.axes[r] && (r < 3 || self.orientation))
+    }
+
+    /// Whether the task follows any row of the orientation.
+    pub fn follows_orientation(&self) -> bool {
+        self.rows()[3..].iter().any(|&r| r)
     }
 }
 
@@ -79,14 +104,15 @@ pub struct TaskStatus {
     pub desired: TaskState,
     /// The frame's measured world pose `^I T_E`.
     pub pose: Transform,
-    /// `e_p = p_d − p` (m).
+    /// `e_p = p_d − p` (m, world axes), in the rows the task follows (zero in the others).
     pub position_error: Vector3<f64>,
-    /// `e_o = log(R_d Rᵀ)` (rad, world axes); zero for a position-only task.
+    /// `e_o = log(R_d Rᵀ)` (rad, world axes), in the rows the task follows (zero in the others: all of
+    /// it for a position-only task).
     pub orientation_error: Vector3<f64>,
     /// `sqrt(det(J Jᵀ))` over the task's rows: the product of the singular values of `J`.
     pub manipulability: f64,
-    /// σ_min, the smallest singular value of `J` over the task's rows, which the damping follows (for a
-    /// position-only task at most 1: its unused rows count as singular values of 1).
+    /// σ_min, the smallest singular value of `J` over the task's rows, which the damping follows (at most
+    /// 1 for a task of fewer than six rows: its unused rows count as singular values of 1).
     pub smallest_singular_value: f64,
     /// The damping μ used (0 away from singular configurations).
     pub damping: f64,
@@ -320,7 +346,7 @@ impl Task {
         let link = &model.frames()[self.frame];
         let pose = world[link.body].compose(&link.placement);
         let velocity = rate + omega.cross(&(pose.translation - origin));
-        let rows = if self.settings.orientation { 6 } else { 3 };
+        let rows = self.settings.rows();
         for (k, &j) in self.joints.iter().enumerate() {
             let (z, z_dot) = (c.axis[k], c.omega[k].cross(&c.axis[k]));
             let (column, column_dot) = if model.joints()[j].kind == JointKind::Prismatic {
@@ -333,7 +359,8 @@ impl Task {
                     [z_dot.cross(&arm) + z.cross(&arm_rate), z_dot],
                 )
             };
-            for r in 0..rows {
+            // Unselected rows stay zero (as the buffers were made).
+            for r in (0..6).filter(|&r| rows[r]) {
                 c.jac[(r, k)] = column[r / 3][r % 3];
                 c.jac_dot[(r, k)] = column_dot[r / 3][r % 3];
             }
@@ -346,9 +373,10 @@ impl Task {
     }
 
     /// The required twist `w` of the frame and its exact time derivative `ẇ` (see the module's
-    /// documentation); records the pose errors.
+    /// documentation), zero in the rows the task does not follow; records the pose errors there.
     fn required_twist(&mut self, d: &TaskState, m: &FrameMotion) -> (Vector6<f64>, Vector6<f64>) {
         let lambda = self.settings.lambda;
+        let rows = self.settings.rows();
         let e_p = d.position - m.pose.translation;
         let v = d.velocity + e_p * lambda;
         let v_dot = d.acceleration + (d.velocity - m.velocity) * lambda;
@@ -356,7 +384,8 @@ impl Task {
         w.fixed_rows_mut::<3>(0).copy_from(&v);
         w_dot.fixed_rows_mut::<3>(0).copy_from(&v_dot);
         self.status.position_error = e_p;
-        if self.settings.orientation {
+        self.status.orientation_error = Vector3::zeros();
+        if self.settings.follows_orientation() {
             let e = d.rotation * m.pose.rotation.transpose();
             let e_o = rotation_vector(&e);
             let e_o_dot = inverse_left_jacobian(&e_o, &(d.angular_velocity - e * m.omega));
@@ -366,6 +395,15 @@ impl Task {
                 .fixed_rows_mut::<3>(3)
                 .copy_from(&(d.angular_acceleration + e_o_dot * lambda));
             self.status.orientation_error = e_o;
+        }
+        for r in (0..6).filter(|&r| !rows[r]) {
+            w[r] = 0.0;
+            w_dot[r] = 0.0;
+            if r < 3 {
+                self.status.position_error[r] = 0.0;
+            } else {
+                self.status.orientation_error[r - 3] = 0.0;
+            }
         }
         (w, w_dot)
     }
@@ -384,11 +422,10 @@ impl Task {
         for k in 0..c.jac.ncols() {
             gram.ger(1.0, &c.jac.column(k), &c.jac.column(k), 1.0);
         }
-        if !self.settings.orientation {
-            // Position only: the ω rows of J are zero; a unit block keeps A invertible and leaves them 0.
-            for r in 3..6 {
-                gram[(r, r)] = 1.0;
-            }
+        // Unselected rows of J are zero; a unit diagonal there keeps A invertible and leaves x zero.
+        let rows = self.settings.rows();
+        for r in (0..6).filter(|&r| !rows[r]) {
+            gram[(r, r)] = 1.0;
         }
         let damping = damping(&gram, &c.jac, &c.jac_dot, &self.settings).ok_or_else(|| {
             DynamicsError::InvalidParameter {
@@ -521,6 +558,12 @@ fn check_settings(name: &str, s: &TaskSettings) -> Result<(), DynamicsError> {
         ("max_damping", s.max_damping, s.max_damping >= 0.0),
         ("posture_gain", s.posture_gain, s.posture_gain >= 0.0),
     ];
+    if !s.rows().iter().any(|&r| r) {
+        return Err(DynamicsError::InvalidParameter {
+            what: format!("task '{name}': axes"),
+            message: "no row of the twist is selected: a task needs at least one".to_string(),
+        });
+    }
     match checks.iter().find(|(_, v, ok)| !(v.is_finite() && *ok)) {
         Some((key, value, _)) => Err(DynamicsError::InvalidParameter {
             what: format!("task '{name}': {key}"),

@@ -4,6 +4,8 @@
 //!   damping is always on (its rate enters);
 //! - undamped on a square chain, the frame Jacobian of `vdc_graph` (itself checked against differences of
 //!   the poses) maps `q̇_r` onto the required twist `[v_d + λ e_p; ω_d + λ e_o]`, and `exp(e_o) R = R_d`;
+//! - a task on some rows of the twist (`TaskSettings::axes`) keeps `q̈_r` the derivative of `q̇_r`, and on
+//!   a chain with as many joints as rows reproduces those rows of the required twist, the others free;
 //! - bad tasks are errors naming the task, the joint or the setting.
 
 use nalgebra::{Matrix6xX, Rotation3, Vector6};
@@ -197,6 +199,86 @@ fn undamped_square_chain_reproduces_the_required_twist() {
     assert!((turned - d.rotation).amax() < 1e-14);
     assert!(status.orientation_error.norm() > 1e-3);
     assert!(status.manipulability > 0.0);
+}
+
+/// `x`, `z` and the rotation about `y`: three rows of the six.
+const SOME_ROWS: [bool; 6] = [true, false, true, false, true, false];
+
+#[test]
+fn a_task_on_some_rows_follows_them_alone() {
+    let rows = TaskSettings {
+        axes: SOME_ROWS,
+        ..TaskSettings::default()
+    };
+    // Three rows on four joints (redundant: the posture term acts) keep q̈_r the derivative of q̇_r.
+    let (worst, largest) = worst_derivative_error(&chain(4), rows, &Q0[..4]);
+    // Measured 3.0e-9 of up to 13 (2.2e-10 relative); tolerance 6.6e-10 relative.
+    assert!(
+        worst < 6.6e-10 * largest && largest > 0.1,
+        "worst {worst:e}, largest {largest:e}"
+    );
+    // Three rows on three joints: J q̇_r reproduces the required twist in those rows exactly; the other
+    // rows are whatever the motion gives, and their errors are not reported.
+    let model = chain(3);
+    let q0 = &Q0[..3];
+    let mut c = controller(&model, rows, q0);
+    let (q, qd) = path(q0, 0.8);
+    let mut tau = [0.0; 3];
+    c.step(0.8, &q, &qd, &mut tau).unwrap();
+    let status = *c.tasks()[0].status();
+    assert_eq!(status.damping, 0.0, "far from singular");
+    let mut ws = KinematicsWorkspace::new(&model);
+    ws.update(&model, &q).unwrap();
+    let mut jac = Matrix6xX::zeros(3);
+    let tool = model.frame_index("tool").unwrap();
+    ws.frame_jacobian(&model, tool, JacobianFrame::WorldAligned, &mut jac)
+        .unwrap();
+    let twist = jac * nalgebra::DVector::from_column_slice(&c.snapshot().qd_r);
+    let d = status.desired;
+    let lambda = TaskSettings::default().lambda;
+    let v = d.velocity + status.position_error * lambda;
+    let w = d.angular_velocity + status.orientation_error * lambda;
+    let expected = Vector6::new(v.x, v.y, v.z, w.x, w.y, w.z);
+    let pose = ws.frame_pose(&model, tool).unwrap();
+    // The full errors, the selected rows of which the status reports.
+    let e_p = d.position - pose.translation;
+    let e_o =
+        Rotation3::from_matrix_unchecked(d.rotation * pose.rotation.transpose()).scaled_axis();
+    let mut gap: f64 = 0.0;
+    for r in 0..6 {
+        let reported = if r < 3 {
+            status.position_error[r]
+        } else {
+            status.orientation_error[r - 3]
+        };
+        let full = if r < 3 { e_p[r] } else { e_o[r - 3] };
+        if SOME_ROWS[r] {
+            gap = gap.max((twist[r] - expected[r]).abs());
+            assert!(
+                (reported - full).abs() < 1e-14,
+                "row {r}: {reported} vs {full}"
+            );
+        } else {
+            assert_eq!(reported, 0.0, "row {r}");
+            assert!(
+                full.abs() > 1e-4,
+                "row {r} is not followed and drifts: {full}"
+            );
+        }
+    }
+    eprintln!("selected rows of J q̇_r − w: {gap:e}");
+    // A 3 × 3 solve: round-off. Measured 3.3e-16; tolerance 1e-15.
+    assert!(gap < 1e-15, "gap {gap:e}");
+    let none = TaskSettings {
+        axes: [false; 6],
+        ..TaskSettings::default()
+    };
+    let hold = PoseTrajectory::from_formulas(["0", "0", "0"], None).unwrap();
+    let err = Task::new(&model, "t", "tool", Box::new(hold), none).unwrap_err();
+    assert!(
+        err.to_string().starts_with("task 't': axes: no row"),
+        "{err}"
+    );
 }
 
 #[test]
