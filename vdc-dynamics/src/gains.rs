@@ -798,8 +798,9 @@ impl<'a> LoopOperator<'a> {
 mod tests {
     use super::*;
     use crate::inverse_dynamics::mass_matrix;
+    use nalgebra::Matrix6xX;
     use nalgebra::{DMatrix, SymmetricEigen, Vector3};
-    use vdc_graph::{Inertial, JointSpec, Model, RobotBuilder};
+    use vdc_graph::{Inertial, JacobianFrame, JointSpec, KinematicsWorkspace, Model, RobotBuilder};
 
     fn rod_robot() -> Robot {
         rod_of_mass(2.0)
@@ -874,37 +875,84 @@ mod tests {
             .unwrap()
     }
 
-    /// The power iteration against the dense generalized eigenvalue problem.
+    /// `D = Σ_b J_bᵀ K_b J_b + diag(k_a)` written out from each body's geometric Jacobian in its own
+    /// frame (`vdc_graph`'s frame Jacobian, which shares no code with the passes).
+    fn dense_damping(robot: &Robot, settings: &ControllerSettings, q: &[f64]) -> DMatrix<f64> {
+        let model = robot.model();
+        let n = robot.dof();
+        let mut kinematics = KinematicsWorkspace::new(model);
+        kinematics.update(model, q).unwrap();
+        let mut d = DMatrix::from_diagonal(&nalgebra::DVector::from_iterator(
+            n,
+            settings.gains.iter().map(|g| g.k_joint),
+        ));
+        let mut jacobian = Matrix6xX::zeros(n);
+        for (b, body) in model.bodies().iter().enumerate().skip(1) {
+            let frame = model.frame_index(&body.name).unwrap();
+            kinematics
+                .frame_jacobian(model, frame, JacobianFrame::Local, &mut jacobian)
+                .unwrap();
+            let k = nalgebra::Matrix6::from_diagonal(&nalgebra::Vector6::from_column_slice(
+                &settings.gains[b - 1].k_body,
+            ));
+            d += jacobian.transpose() * k * &jacobian;
+        }
+        d
+    }
+
+    /// Uneven gains, so that every entry of `K` and `k_a` counts: `k_body` entry `i` of joint `j`'s body
+    /// `(1 + i)(1 + j)`, `k_a` of joint `j` `0.5 + j`.
+    fn uneven_gains(n: usize) -> ControllerSettings {
+        let mut settings = ControllerSettings::uniform(n, JointGains::default());
+        for (j, g) in settings.gains.iter_mut().enumerate() {
+            g.k_joint = 0.5 + j as f64;
+            g.k_body = std::array::from_fn(|i| ((1 + i) * (1 + j)) as f64);
+        }
+        settings
+    }
+
+    /// The operator `D x` against the dense `D` from the Jacobians, column by column; the power
+    /// iteration's rate against the dense generalized eigenvalue `λ_max(L⁻¹ D L⁻ᵀ)` with `M = L Lᵀ` from
+    /// the inverse dynamics (Newton–Euler, not the articulated-body solve the iteration uses).
     #[test]
     fn power_iteration_matches_the_dense_eigenvalue() {
         let robot = tree();
         let q = [0.3, -0.5, 0.8, 0.2, 0.1];
-        let settings = ControllerSettings::from_model(&robot, &q, 1000.0).unwrap();
-        let check = check_velocity_loop(&robot, &settings, &q).unwrap();
-        // Dense reference: D column by column from the same operator, M from the inverse dynamics.
         let n = robot.dof();
-        let mut op = LoopOperator::new(&robot, &settings, &q).unwrap();
-        let mut d = DMatrix::zeros(n, n);
-        let mut e = vec![0.0; n];
-        let mut col = vec![0.0; n];
-        for j in 0..n {
-            e.fill(0.0);
-            e[j] = 1.0;
-            op.damping_times(&e, &mut col);
-            for i in 0..n {
-                d[(i, j)] = col[i];
+        for settings in [
+            ControllerSettings::from_model(&robot, &q, 1000.0).unwrap(),
+            uneven_gains(n),
+        ] {
+            let check = check_velocity_loop(&robot, &settings, &q).unwrap();
+            let d = dense_damping(&robot, &settings, &q);
+            let mut op = LoopOperator::new(&robot, &settings, &q).unwrap();
+            let (mut e, mut col) = (vec![0.0; n], vec![0.0; n]);
+            for j in 0..n {
+                e.fill(0.0);
+                e[j] = 1.0;
+                op.damping_times(&e, &mut col);
+                for i in 0..n {
+                    let (x, y) = (col[i], d[(i, j)]);
+                    assert!(
+                        (x - y).abs() <= 1e-12 * (1.0 + d.amax()),
+                        "D[{i},{j}]: {x} vs {y}"
+                    );
+                }
             }
+            let m = mass_matrix(&robot, &q).unwrap();
+            let l_inv = m.cholesky().unwrap().l().try_inverse().unwrap();
+            let scaled = &l_inv * d * l_inv.transpose();
+            let dense = SymmetricEigen::new(scaled).eigenvalues.max();
+            assert!(
+                (check.rate - dense).abs() <= 1e-5 * dense,
+                "{} vs {dense}",
+                check.rate
+            );
+            assert_eq!(
+                velocity_loop_rate(&robot, &settings, &q).unwrap(),
+                check.rate
+            );
         }
-        let m = mass_matrix(&robot, &q).unwrap();
-        let l = m.cholesky().unwrap().l();
-        let l_inv = l.try_inverse().unwrap();
-        let scaled = &l_inv * d * l_inv.transpose();
-        let dense = SymmetricEigen::new(scaled).eigenvalues.max();
-        assert!(
-            (check.rate - dense).abs() <= 1e-5 * dense,
-            "{} vs {dense}",
-            check.rate
-        );
     }
 
     /// A point mass on its joint's axis has no moment about that axis (iCub's hip links), a massless

@@ -1589,6 +1589,200 @@ mod tests {
         assert!((rate(&stale) - rate(&clean)).abs() <= 1e-12 * rate(&clean).abs());
     }
 
+    /// At the start of a run on the trajectory (`e = 0` everywhere) `ν_total` is the parameter terms
+    /// alone, `Σ_k (θ_k - θ̂_k)² / (2 ρ_k)`, written here from the controller's estimates and gains and
+    /// the plant's parameters; gains other than 2 tell `2 ρ` from `2 + ρ`.
+    #[test]
+    fn on_the_trajectory_nu_is_the_parameter_terms() {
+        let truth = robot();
+        let mut settings = settings(&truth);
+        for g in &mut settings.gains {
+            (g.rho_body, g.rho_joint) = (3.0, 1.7);
+        }
+        let mut controller = VdcController::new(truth.clone(), settings, waves(&truth)).unwrap();
+        let (q, qd) = start(&truth);
+        let mut plant = Plant::new(truth.clone(), &q, &qd).unwrap();
+        let mut tau = vec![0.0; truth.dof()];
+        controller.step(0.0, &q, &qd, &mut tau).unwrap();
+        let mut monitor = StabilityMonitor::new(&controller, &truth);
+        let mut nu = 0.0;
+        feed(
+            &mut plant,
+            &mut monitor,
+            &tau,
+            &controller,
+            &mut |_| {},
+            |m, fed| nu = m.observe(&controller, fed),
+        );
+        let estimates = controller.parameters();
+        let theta = controller.layout().values(&truth);
+        let expected: f64 = (0..theta.len())
+            .map(|k| (theta[k] - estimates.estimate[k]).powi(2) / (2.0 * estimates.rho[k]))
+            .sum();
+        assert!(expected > 1e-2, "{expected}");
+        assert!(
+            estimates.rho.iter().all(|r| *r != 2.0),
+            "{:?}",
+            estimates.rho
+        );
+        assert!(
+            (nu - expected).abs() <= 1e-12 * expected,
+            "nu {nu} vs {expected}"
+        );
+        assert_eq!(monitor.current.kinetic, 0.0);
+    }
+
+    /// The gross power and the closure's scale of the bodies' and joints' cuts, by their definitions:
+    /// `Σ_j K_j e² + k_a e_q² + 2|p_B| + |p_T| + |p_T,parent| + |hold| + |h B q̈ e_q|` and
+    /// `Σ_j (|e_j| + |e_parent|)(|F_r| + |F|)`, from the snapshot and the data the monitor is handed, at
+    /// the end of a period (the held torque differs from the law's) off the trajectory, with the plant's
+    /// implicit friction step in force (a first period integrated).
+    #[test]
+    fn the_gross_power_and_the_closure_scale_by_their_definitions() {
+        let truth = robot();
+        let model = truth.model().clone();
+        let mut controller =
+            VdcController::new(truth.clone(), settings(&truth), waves(&truth)).unwrap();
+        let (q0, qd0) = start(&truth);
+        let q: Vec<f64> = q0.iter().map(|x| x + 0.05).collect();
+        let qd: Vec<f64> = qd0.iter().map(|x| x - 0.1).collect();
+        let mut plant = Plant::new(truth.clone(), &q, &qd).unwrap();
+        let mut tau = vec![0.0; truth.dof()];
+        controller.step(0.0, &q, &qd, &mut tau).unwrap();
+        plant.advance(&tau, 1e-3, 2).unwrap();
+        let (q, qd) = (plant.q().to_vec(), plant.qd().to_vec());
+        controller.step(1e-3, &q, &qd, &mut tau).unwrap();
+        let held: Vec<f64> = tau.iter().map(|t| 0.8 * t + 0.3).collect();
+        let mut monitor = StabilityMonitor::new(&controller, &truth);
+        let mut seen = None;
+        let mut look = |c: Corrupted<'_>| {
+            seen = Some((
+                c.qd.to_vec(),
+                c.forces.to_vec(),
+                c.velocities.to_vec(),
+                c.implicit_friction.to_vec(),
+            ));
+        };
+        feed(
+            &mut plant,
+            &mut monitor,
+            &held,
+            &controller,
+            &mut look,
+            |m, fed| m.observe_end_of_period(&controller, fed, &held),
+        );
+        let (qd, forces, velocities, implicit) = seen.unwrap();
+        let snap = controller.snapshot();
+        let gains = &controller.settings().gains;
+        let (mut gross, mut scale) = (0.0, 0.0);
+        for (j, joint) in model.joints().iter().enumerate() {
+            let (c, p) = (joint.child_body, joint.parent_body);
+            let e = snap.velocities_r[c] - velocities[c];
+            let e_parent = snap.velocities_r[p] - velocities[p];
+            let e_q = snap.qd_r[j] - qd[j];
+            let force_error = snap.forces_r[c] - forces[c];
+            let compiled = &model.compiled_joints()[j];
+            let p_bottom = e.dot(&force_error);
+            let p_top = p_bottom - e_q * compiled.project(&force_error);
+            let p_parent = joint
+                .placement
+                .velocity_to_child(&e_parent)
+                .dot(&compiled.motion_at(q[j]).force_to_parent(&force_error));
+            let body: f64 = (0..6).map(|r| gains[j].k_body[r] * e[r] * e[r]).sum();
+            let hold = e_q * (snap.tau[j] - held[j]);
+            gross += body
+                + gains[j].k_joint * e_q * e_q
+                + 2.0 * p_bottom.abs()
+                + p_top.abs()
+                + p_parent.abs()
+                + hold.abs()
+                + (e_q * implicit[j]).abs();
+            scale += (e.norm() + e_parent.norm()) * (snap.forces_r[c].norm() + forces[c].norm());
+            assert!(hold.abs() > 1e-4 && (e_q * implicit[j]).abs() > 0.0, "{j}");
+        }
+        let end = &monitor.end;
+        let close = |x: f64, y: f64| (x - y).abs() <= 1e-12 * (x.abs() + y.abs());
+        assert!(close(end.gross, gross), "{} vs {gross}", end.gross);
+        assert!(
+            close(end.closure_scale, scale),
+            "{} vs {scale}",
+            end.closure_scale
+        );
+    }
+
+    /// A base position or angle that starts at 0 and swings: `a sin(ω t)`.
+    #[derive(Debug, Clone, Copy)]
+    struct Swing(f64, f64);
+
+    impl JointTrajectory for Swing {
+        fn evaluate(&self, t: f64) -> DesiredState {
+            let (a, w) = (self.0, self.1);
+            let (s, c) = (w * t).sin_cos();
+            DesiredState {
+                position: a * s,
+                velocity: a * w * c,
+                acceleration: -a * w * w * s,
+            }
+        }
+    }
+
+    /// A free-flying base is one more subsystem: the flows of its children's cuts leave its bound
+    /// (without them its residual is of the order of the arms' power), and the thrusters' flow is a
+    /// driven cut of the base and a boundary term of the whole (the two must cancel in the closure).
+    #[test]
+    fn a_free_flying_base_balances_its_children_and_its_thrusters() {
+        use crate::floating::BaseState;
+        use crate::simulation::{SimulationSettings, Simulator};
+        use crate::trajectory::RpyPoseTrajectory;
+        use vdc_graph::Transform;
+        let truth = robot();
+        let mut controller =
+            VdcController::new(truth.clone(), settings(&truth), waves(&truth)).unwrap();
+        let swing = |a, w| Box::new(Swing(a, w)) as Box<dyn JointTrajectory>;
+        let path = RpyPoseTrajectory::new(
+            [swing(0.1, 2.0), swing(-0.05, 3.0), swing(0.08, 1.5)],
+            [swing(0.1, 2.5), swing(0.05, 1.0), swing(-0.1, 2.0)],
+        );
+        let parameters = controller.layout().parameterization().len();
+        let gains = crate::controller::BaseGains {
+            lambda: 5.0,
+            k_body: [60.0, 60.0, 60.0, 6.0, 6.0, 6.0],
+            rho: vec![2.0; parameters],
+        };
+        controller.set_free_flying(Box::new(path), gains).unwrap();
+        let (q, qd) = start(&truth);
+        let base = BaseState {
+            pose: Transform::identity(),
+            velocity: SpatialVector::zeros(),
+        };
+        let mut plant = Plant::new(truth.clone(), &q, &qd)
+            .unwrap()
+            .with_floating_base(&base)
+            .unwrap();
+        let timing = SimulationSettings {
+            duration: 0.3,
+            control_rate: 1000.0,
+            certify: true,
+            ..SimulationSettings::default()
+        };
+        let mut simulator = Simulator::new(&mut plant, &mut controller, &timing).unwrap();
+        let mut thrust: f64 = 0.0;
+        while simulator
+            .step_period(&mut |r| {
+                if let Some(w) = r.controller.base_wrench() {
+                    thrust = thrust.max(w.norm());
+                }
+            })
+            .unwrap()
+        {}
+        let report = simulator.finish().stability.unwrap();
+        eprintln!("{}\n{report:?}", report.verdict());
+        assert!(thrust > 1.0, "{thrust}");
+        assert!(report.hold_energy.abs() > 0.0);
+        assert!(report.holds, "{}", report.verdict());
+        assert!(report.boundary_closed, "{}", report.boundary_mismatch);
+    }
+
     /// The environment's flow at a loaded body, `p = eᵀ(W - W_known)`, by its definition: a driving cut of
     /// the body (its bound loses `p`), `|p|` in the gross power and `|e| (|W| + |W_known|)` in the
     /// closure's scale. One step off the trajectory, the same snapshot and state fed three times: with
