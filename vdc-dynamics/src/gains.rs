@@ -639,7 +639,14 @@ pub fn check_velocity_loop(
     }
     let mut rate = 0.0;
     for _ in 0..200 {
-        // z = M⁻¹ D x; Rayleigh quotient zᵀ D z / zᵀ M z with M z = D x = y.
+        // z = M⁻¹ D x / s; Rayleigh quotient zᵀ D z / zᵀ M z with M z = D x / s = y / s. The scale
+        // `s = max |y|` keeps zᵀ M z representable whatever the gains' magnitude (with gains of 1e160,
+        // unscaled, it overflows and the rate would come out 0: no limit at all).
+        let s = y.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+        if s == 0.0 {
+            break;
+        }
+        y.iter_mut().for_each(|v| *v /= s);
         op.inverse_mass_times(&y, &mut z)?;
         let zmz: f64 = z.iter().zip(&y).map(|(a, b)| a * b).sum();
         let norm = zmz.abs().sqrt();
@@ -952,6 +959,61 @@ mod tests {
                 velocity_loop_rate(&robot, &settings, &q).unwrap(),
                 check.rate
             );
+        }
+    }
+
+    /// The rate does not depend on the gains' scale: gains 1e160 times larger give a rate 1e160 times
+    /// larger (unscaled, `zᵀ M z` overflowed and the rate came out 0).
+    #[test]
+    fn the_loop_rate_scales_with_the_gains_whatever_their_size() {
+        let robot = tree();
+        let q = [0.3, -0.5, 0.8, 0.2, 0.1];
+        let settings = uneven_gains(robot.dof());
+        let mut huge = settings.clone();
+        for g in &mut huge.gains {
+            g.k_joint *= 1e160;
+            g.k_body.iter_mut().for_each(|k| *k *= 1e160);
+        }
+        let rate = check_velocity_loop(&robot, &settings, &q).unwrap().rate;
+        let scaled = check_velocity_loop(&robot, &huge, &q).unwrap().rate / 1e160;
+        assert!(rate > 1.0, "{rate}");
+        assert!((scaled - rate).abs() <= 1e-9 * rate, "{scaled} vs {rate}");
+    }
+
+    /// Two rods on the base, each on its own joint: `M` and `D` are diagonal, the rates `k_a / (I + I_m)`
+    /// of the two joints 5 % apart, so the power iteration needs many products to tell them apart;
+    /// its stopping rule (1e-6 between two quotients) leaves it within 1e-5 of the larger one. The one
+    /// that limits it is named.
+    #[test]
+    fn close_rates_are_told_apart() {
+        let urdf = r#"<robot name="two"><link name="base"/>
+          <link name="a"><inertial><mass value="1"/><inertia ixx="0.1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.4"/></inertial></link>
+          <link name="b"><inertial><mass value="1"/><inertia ixx="0.1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.4"/></inertial></link>
+          <joint name="ja" type="continuous"><parent link="base"/><child link="a"/><axis xyz="0 0 1"/></joint>
+          <joint name="jb" type="continuous"><parent link="base"/><child link="b"/><axis xyz="0 0 1"/></joint></robot>"#;
+        let robot = Robot::new(Model::from_urdf_str(urdf, "<string>").unwrap())
+            .with_actuators(Actuator::with_armature(0.1))
+            .unwrap();
+        // Slow and fast loops alike (the stopping rule is relative).
+        for (ka, kb, limiting, scale) in [
+            (0.95, 1.0, 1, 1.0),
+            (1.0, 0.95, 0, 1e-4),
+            (0.95, 1.0, 1, 1e4),
+        ] {
+            let mut settings = ControllerSettings::uniform(2, JointGains::default());
+            for (g, k) in settings.gains.iter_mut().zip([ka, kb]) {
+                g.k_joint = k * scale;
+                g.k_body = [0.0; 6];
+            }
+            let check = check_velocity_loop(&robot, &settings, &[0.2, -0.4]).unwrap();
+            let exact = scale / 0.5;
+            assert!(
+                (check.rate - exact).abs() <= 1e-5 * exact,
+                "{} vs {exact}",
+                check.rate
+            );
+            assert_eq!(check.limiting_joint, Some(limiting), "{check:?}");
+            assert_eq!(check.limiting_body, None, "{check:?}");
         }
     }
 
