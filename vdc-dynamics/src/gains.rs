@@ -980,20 +980,26 @@ mod tests {
         assert!((scaled - rate).abs() <= 1e-9 * rate, "{scaled} vs {rate}");
     }
 
+    /// Two rods on the base, each on its own joint about z through its mass centre: `M` is diagonal,
+    /// 0.5 kg·m² per joint with the rotor.
+    fn two_rods() -> Robot {
+        let urdf = r#"<robot name="two"><link name="base"/>
+          <link name="a"><inertial><mass value="1"/><inertia ixx="0.1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.4"/></inertial></link>
+          <link name="b"><inertial><mass value="1"/><inertia ixx="0.1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.4"/></inertial></link>
+          <joint name="ja" type="continuous"><parent link="base"/><child link="a"/><axis xyz="0 0 1"/></joint>
+          <joint name="jb" type="continuous"><parent link="base"/><child link="b"/><axis xyz="0 0 1"/></joint></robot>"#;
+        Robot::new(Model::from_urdf_str(urdf, "<string>").unwrap())
+            .with_actuators(Actuator::with_armature(0.1))
+            .unwrap()
+    }
+
     /// Two rods on the base, each on its own joint: `M` and `D` are diagonal, the rates `k_a / (I + I_m)`
     /// of the two joints 5 % apart, so the power iteration needs many products to tell them apart;
     /// its stopping rule (1e-6 between two quotients) leaves it within 1e-5 of the larger one. The one
     /// that limits it is named.
     #[test]
     fn close_rates_are_told_apart() {
-        let urdf = r#"<robot name="two"><link name="base"/>
-          <link name="a"><inertial><mass value="1"/><inertia ixx="0.1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.4"/></inertial></link>
-          <link name="b"><inertial><mass value="1"/><inertia ixx="0.1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.4"/></inertial></link>
-          <joint name="ja" type="continuous"><parent link="base"/><child link="a"/><axis xyz="0 0 1"/></joint>
-          <joint name="jb" type="continuous"><parent link="base"/><child link="b"/><axis xyz="0 0 1"/></joint></robot>"#;
-        let robot = Robot::new(Model::from_urdf_str(urdf, "<string>").unwrap())
-            .with_actuators(Actuator::with_armature(0.1))
-            .unwrap();
+        let robot = two_rods();
         // Slow and fast loops alike (the stopping rule is relative).
         for (ka, kb, limiting, scale) in [
             (0.95, 1.0, 1, 1.0),
@@ -1015,6 +1021,35 @@ mod tests {
             assert_eq!(check.limiting_joint, Some(limiting), "{check:?}");
             assert_eq!(check.limiting_body, None, "{check:?}");
         }
+    }
+
+    /// A joint gain against a body gain 5 % slower on the other rod, at a slow scale (1e-4 1/s): the
+    /// joint is named, though the converged mode still moves the other rod a little — its body's share
+    /// is `K ω²`, not a sum that grows with `|ω|`.
+    #[test]
+    fn the_limiting_gain_is_the_largest_share_of_the_damping() {
+        let robot = two_rods();
+        let mut settings = ControllerSettings::uniform(2, JointGains::default());
+        for g in &mut settings.gains {
+            g.k_joint = 0.0;
+            g.k_body = [0.0; 6];
+        }
+        settings.gains[0].k_joint = 1e-4;
+        settings.gains[1].k_body[5] = 0.95e-4;
+        let check = check_velocity_loop(&robot, &settings, &[0.2, -0.4]).unwrap();
+        assert!((check.rate - 2e-4).abs() <= 1e-5 * 2e-4, "{check:?}");
+        assert_eq!(
+            (check.limiting_joint, check.limiting_body),
+            (Some(0), None),
+            "{check:?}"
+        );
+        (settings.gains[0].k_joint, settings.gains[1].k_body[5]) = (0.95e-4, 1e-4);
+        let check = check_velocity_loop(&robot, &settings, &[0.2, -0.4]).unwrap();
+        assert_eq!(
+            (check.limiting_joint, check.limiting_body),
+            (None, Some(2)),
+            "{check:?}"
+        );
     }
 
     /// A point mass on its joint's axis has no moment about that axis (iCub's hip links), a massless
