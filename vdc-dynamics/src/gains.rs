@@ -1005,6 +1005,7 @@ mod tests {
             (0.95, 1.0, 1, 1.0),
             (1.0, 0.95, 0, 1e-4),
             (0.95, 1.0, 1, 1e4),
+            (1.0, 0.95, 0, 1e7),
         ] {
             let mut settings = ControllerSettings::uniform(2, JointGains::default());
             for (g, k) in settings.gains.iter_mut().zip([ka, kb]) {
