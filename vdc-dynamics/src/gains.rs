@@ -780,7 +780,8 @@ impl<'a> LoopOperator<'a> {
         forward_dynamics(&self.inertial, &mut self.ws, &self.q, &self.rest, y, z)
     }
 
-    /// The joint gain or the body gain with the largest share of `xᵀ D x`.
+    /// The joint gain or the body gain with the largest share of `xᵀ D x`; of equal shares the first,
+    /// bodies before joints, each in model order.
     fn largest_share(&mut self, x: &[f64]) -> (Option<usize>, Option<usize>) {
         self.velocities_at(x, &mut ());
         let mut best = (0.0, None, None);
@@ -1049,6 +1050,16 @@ mod tests {
         assert_eq!(
             (check.limiting_joint, check.limiting_body),
             (None, Some(2)),
+            "{check:?}"
+        );
+        // A tie: rod a's joint gain and its body's gain about the same axis share `k ω²` exactly, and the
+        // body comes first.
+        settings.gains[1].k_body[5] = 0.0;
+        (settings.gains[0].k_joint, settings.gains[0].k_body[5]) = (1e-4, 1e-4);
+        let check = check_velocity_loop(&robot, &settings, &[0.2, -0.4]).unwrap();
+        assert_eq!(
+            (check.limiting_joint, check.limiting_body),
+            (None, Some(1)),
             "{check:?}"
         );
     }
