@@ -959,6 +959,9 @@ mod tests {
         hold_energy: f64,
         /// `∫ Σ_j e_q h B q̈ dt`, the same trapezoid (J).
         integrator_energy: f64,
+        /// `∫ Σ_b -e_bᵀ M_b δ_b dt` of a free-floating base's acceleration estimate, the same trapezoid
+        /// of the balances' own values (J).
+        estimate_energy: f64,
     }
 
     /// [`certify_at`] with the [`Trace`] of the run.
@@ -969,29 +972,44 @@ mod tests {
         ends: bool,
         corrupt: impl FnMut(Corrupted<'_>),
     ) -> (StabilityReport, Trace) {
-        run_with(rate, settings, load, None, ends, corrupt)
+        run_with(rate, settings, load, None, false, ends, corrupt)
     }
 
-    /// [`run`] with the controller told of the load `known` (the plant carries `load`).
+    /// [`run`] with the controller told of the load `known` (the plant carries `load`), on a
+    /// free-floating base in zero gravity when `floating` (the controller given the base's measured
+    /// motion and its filtered acceleration, as the simulator does).
     fn run_with(
         rate: f64,
         settings: ControllerSettings,
         load: Option<ExternalLoad>,
         known: Option<ExternalLoad>,
+        floating: bool,
         ends: bool,
         mut corrupt: impl FnMut(Corrupted<'_>),
     ) -> (StabilityReport, Trace) {
-        let truth = robot();
+        let truth = if floating {
+            robot().with_gravity([0.0; 3]).unwrap()
+        } else {
+            robot()
+        };
         let mut controller = VdcController::new(truth.clone(), settings, waves(&truth)).unwrap();
         if let Some(known) = known {
             controller.add_known_load(known).unwrap();
         }
         let (q0, qd0) = start(&truth);
         let mut plant = Plant::new(truth.clone(), &q0, &qd0).unwrap();
+        if floating {
+            let at_rest = crate::floating::BaseState {
+                pose: vdc_graph::Transform::identity(),
+                velocity: SpatialVector::zeros(),
+            };
+            plant = plant.with_floating_base(&at_rest).unwrap();
+        }
         if let Some(load) = load {
             plant.add_load(load).unwrap();
         }
         let mut monitor = StabilityMonitor::new(&controller, &truth);
+        let mut base_estimate = SpatialVector::zeros();
         let (mut tau, mut held) = (vec![0.0; truth.dof()], vec![0.0; truth.dof()]);
         let dt = 1.0 / rate;
         let mut trace = Trace::default();
@@ -1000,6 +1018,12 @@ mod tests {
         for k in 0..=(rate as usize) {
             let (q, qd) = (plant.q().to_vec(), plant.qd().to_vec());
             held.copy_from_slice(&tau);
+            if let Some(base) = plant.base() {
+                let reading = plant.base_acceleration();
+                base_estimate +=
+                    crate::simulation::BASE_ACCELERATION_FILTER * (reading - base_estimate);
+                controller.set_base_motion(&base, &base_estimate).unwrap();
+            }
             controller.step(k as f64 * dt, &q, &qd, &mut tau).unwrap();
             // The period that ends now under the held torque, then the next one's start.
             let mut closing = None;
@@ -1007,19 +1031,21 @@ mod tests {
                 let end = |m: &mut StabilityMonitor, fed: &PlantTruth<'_>| {
                     m.observe_end_of_period(&controller, fed, &held)
                 };
-                closing = Some(feed(
+                let mut power = feed(
                     &mut plant,
                     &mut monitor,
                     &held,
                     &controller,
                     &mut corrupt,
                     end,
-                ));
+                );
+                power.estimate = monitor.end.estimate;
+                closing = Some(power);
             }
             let start = |m: &mut StabilityMonitor, fed: &PlantTruth<'_>| {
                 trace.totals.push(m.observe(&controller, fed));
             };
-            let now = feed(
+            let mut now = feed(
                 &mut plant,
                 &mut monitor,
                 &tau,
@@ -1027,10 +1053,12 @@ mod tests {
                 &mut corrupt,
                 start,
             );
+            now.estimate = monitor.current.estimate;
             if k > 0 {
                 let closing = closing.unwrap_or(now);
                 trace.hold_energy += 0.5 * dt * (opening.hold + closing.hold);
                 trace.integrator_energy += 0.5 * dt * (opening.integrator + closing.integrator);
+                trace.estimate_energy += 0.5 * dt * (opening.estimate + closing.estimate);
             }
             opening = now;
             plant.advance(&tau, dt, 2).unwrap();
@@ -1064,6 +1092,8 @@ mod tests {
     struct Power {
         hold: f64,
         integrator: f64,
+        /// The balance's `Σ_b -e_bᵀ M_b δ_b` (a free-floating base's estimate error), as observed.
+        estimate: f64,
     }
 
     /// The plant's truth under `tau`, passed through `corrupt`, handed to the monitor by `observe`.
@@ -1328,6 +1358,7 @@ mod tests {
                 settings(&robot()),
                 carried,
                 Some(payload),
+                false,
                 true,
                 |_| {},
             );
@@ -1707,6 +1738,24 @@ mod tests {
             close(end.closure_scale, scale),
             "{} vs {scale}",
             end.closure_scale
+        );
+    }
+
+    /// A free-floating base (zero gravity): the arms move it, the controller's filtered acceleration
+    /// estimate lags the true one, and the error enters each body's balance as a known input whose
+    /// integral the report gives — the trapezoid of the balances' own values — and without which the
+    /// bodies' residuals would not hold.
+    #[test]
+    fn a_free_floating_base_s_estimate_is_a_known_input() {
+        let (report, trace) = run_with(1000.0, settings(&robot()), None, None, true, true, |_| {});
+        assert!(report.holds, "{}", report.verdict());
+        assert!(trace.estimate_energy.abs() > 1e-6, "{trace:?}");
+        assert!(
+            (report.base_estimate_energy - trace.estimate_energy).abs()
+                <= 1e-12 * trace.estimate_energy.abs(),
+            "{} vs {}",
+            report.base_estimate_energy,
+            trace.estimate_energy
         );
     }
 
