@@ -63,8 +63,27 @@ fn a_hand_draws_a_circle_while_another_holds_its_pose() {
     );
     let tasks = summary["tasks"].as_object().unwrap();
     assert_eq!(tasks.len(), 2);
-    // The printed outcome names each task with the summary's tail errors.
+    // A joint a task drives names its task and reports no joint errors (its desired position is only
+    // the measured one); the other arms' joints keep theirs, and the printed worst joint is one of them.
+    let joints = summary["joints"].as_object().unwrap();
+    let driven = &joints["arm1_joint4"];
+    assert_eq!(driven["task"], "arm1", "{driven}");
+    assert!(driven.get("rms_error").is_none(), "{driven}");
+    assert!(driven["max_abs_torque"].as_f64().unwrap() > 0.0, "{driven}");
+    assert_eq!(joints["arm2_joint1"]["task"], "arm2");
+    let free = &joints["arm3_joint4"];
+    assert!(free.get("task").is_none(), "{free}");
+    assert!(free["max_abs_error_tail"].as_f64().unwrap() > 0.0, "{free}");
     let stdout = String::from_utf8_lossy(&run.stdout);
+    let worst = stdout
+        .lines()
+        .find(|l| l.starts_with("largest tracking error over the second half: "))
+        .unwrap_or_else(|| panic!("{stdout}"));
+    assert!(
+        worst.contains("(arm3_") || worst.contains("(arm4_"),
+        "the worst joint is one without a task: {worst}"
+    );
+    // The printed outcome names each task with the summary's tail errors.
     let line = stdout
         .lines()
         .find(|l| l.starts_with("task arm1: over the second half within "))

@@ -9,7 +9,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use vdc::prelude::{Scenario, StepRecord, simulate as run_closed_loop};
 use vdc::report::base::base_json;
-use vdc::report::run::{RunRecorder, summary_json};
+use vdc::report::run::{RunRecorder, joint_tasks, summary_json};
 
 use crate::convert::{self, check};
 use crate::errors::{OutputError, one_line, scenario_error};
@@ -152,6 +152,7 @@ pub fn simulate<'py>(
         &scenario.simulation,
         scenario.controller.adaptive,
         &summary,
+        &joint_tasks(&model, &controller),
         wall_time,
     );
     if let Some(base) = &summary.base {

@@ -12,7 +12,7 @@ use vdc_dynamics::{Plant, SimulationSummary, VdcController, simulate};
 
 use crate::error::CliError;
 use crate::report::folder::ResultsFolder;
-use crate::report::run::{RunRecorder, check_figures, summary_json};
+use crate::report::run::{RunRecorder, check_figures, joint_tasks, summary_json};
 use crate::scenario::Scenario;
 
 /// Arguments of `vdc simulate`.
@@ -91,6 +91,8 @@ struct Recorded {
     wall_time: f64,
     /// `summary.json`'s `"tasks"` object, for a run with tasks in space.
     tasks: Option<serde_json::Value>,
+    /// The task driving each joint (model order; `None`: the joint's own trajectory).
+    joint_tasks: Vec<Option<String>>,
 }
 
 /// Warns before a run that the sampled velocity loop cannot hold (see `vdc_dynamics::gains`).
@@ -127,10 +129,14 @@ fn print_outcome(
 ) -> std::io::Result<()> {
     let (summary, figures, wall_time) = (&recorded.summary, &recorded.figures, recorded.wall_time);
     let adaptive = scenario.controller.adaptive;
+    // Joints a task drives have no joint target: their tracking is the task's line below.
     let worst = summary
         .joints
         .iter()
         .zip(model.joints())
+        .zip(&recorded.joint_tasks)
+        .filter(|(_, task)| task.is_none())
+        .map(|(pair, _)| pair)
         .max_by(|a, b| a.0.max_abs_error_tail.total_cmp(&b.0.max_abs_error_tail));
     let stdout = std::io::stdout();
     let mut out = stdout.lock();
@@ -259,12 +265,14 @@ fn record_run(
             source,
         })?;
     }
+    let joint_tasks = joint_tasks(model, controller);
     let mut doc = summary_json(
         model,
         &scenario.name,
         &scenario.simulation,
         adaptive,
         &summary,
+        &joint_tasks,
         wall_time,
     );
     if let Some(base) = &summary.base {
@@ -288,5 +296,6 @@ fn record_run(
         figures,
         wall_time,
         tasks,
+        joint_tasks,
     })
 }

@@ -628,27 +628,45 @@ impl RunRecorder {
     }
 }
 
-/// The `summary.json` document.
+/// The task driving each joint (model order), `None` for a joint that follows its own trajectory.
+pub fn joint_tasks(model: &Model, controller: &VdcController) -> Vec<Option<String>> {
+    let mut driven = vec![None; model.joints().len()];
+    for task in controller.tasks() {
+        for &j in task.joints() {
+            driven[j] = Some(task.name().to_string());
+        }
+    }
+    driven
+}
+
+/// The `summary.json` document. A joint a task drives (`joint_tasks`) has no joint target of its own
+/// (its tracking is the task's, under `"tasks"`): its entry names the task and keeps only the torque,
+/// instead of errors against a desired position that is merely the measured one.
 pub fn summary_json(
     model: &Model,
     scenario: &str,
     settings: &SimulationSettings,
     adaptive: bool,
     summary: &SimulationSummary,
+    joint_tasks: &[Option<String>],
     wall_time_s: f64,
 ) -> Value {
     let (robot, duration, control_rate) = (model.name(), settings.duration, settings.control_rate);
     let mut joints = Map::new();
-    for (joint, s) in model.joints().iter().zip(&summary.joints) {
-        joints.insert(
-            joint.name.clone(),
-            json!({
+    for (j, (joint, s)) in model.joints().iter().zip(&summary.joints).enumerate() {
+        let entry = match joint_tasks.get(j).and_then(Option::as_deref) {
+            Some(task) => json!({
+                "task": task,
+                "max_abs_torque": s.max_abs_torque,
+            }),
+            None => json!({
                 "rms_error": s.rms_error,
                 "max_abs_error": s.max_abs_error,
                 "max_abs_error_tail": s.max_abs_error_tail,
                 "max_abs_torque": s.max_abs_torque,
             }),
-        );
+        };
+        joints.insert(joint.name.clone(), entry);
     }
     let stability = match &summary.stability {
         Some(s) => stability_json(s),
