@@ -708,6 +708,7 @@ fn stability_json(s: &vdc_dynamics::StabilityReport) -> Value {
         ),
         "max_bound_change": s.max_bound_change,
         "hold_energy": s.hold_energy,
+        "adaptation_hold_energy": s.adaptation_hold_energy,
         "integrator_energy": s.integrator_energy,
         "base_estimate_energy": s.base_estimate_energy,
         "control_period": s.control_period,

@@ -365,6 +365,19 @@ impl VdcController {
         &self.layout
     }
 
+    /// The adaptation signal of the last step, in [`VdcController::layout`]'s order: `s = Yᵀ (V_r - V)` of
+    /// every body and `Y_aᵀ e_q` of every actuator, at the measured state of that step. The next step's
+    /// P-function update holds it over the period between them, `θ̂ ← P(θ̂ + ρ s Δt)`.
+    pub fn adaptation_signal(&self) -> &[f64] {
+        &self.s
+    }
+
+    /// A free-flying base's adaptation signal of the last step, in its parameterization's order (`None`
+    /// unless [`VdcController::set_free_flying`] made it free-flying).
+    pub fn base_adaptation_signal(&self) -> Option<&[f64]> {
+        self.free_flying.as_deref().map(|f| f.signals.as_slice())
+    }
+
     /// What the last step computed.
     pub fn snapshot(&self) -> &ControlSnapshot {
         &self.snapshot

@@ -30,6 +30,17 @@
 //! `e_q(t_{k+1}) (τ_{k+1} - τ_k)` at the end of the period, and it is added to the joint's bound: it is
 //! the sampled loop's own input, reported as [`StabilityReport::hold_energy`].
 //!
+//! The estimates are sampled the same way: the P-function update at `t_{k+1}` integrates the signal
+//! `s(t_k)` of the step that opened the period, `θ̂_{k+1} = P(θ̂_k + ρ s(t_k) Δt)`, where the theorem
+//! integrates `s(t)`. In the continuous argument the parameter terms' derivative `-(θ - θ̂)ᵀ s` cancels
+//! the model error's power `(θ - θ̂)ᵀ s(t)` in the kinetic terms; sampled, they differ by
+//! `(θ - θ̂)ᵀ (s(t) - s(t_k))`, zero just after the update and `(θ - θ̂)ᵀ (s(t_{k+1}) - s(t_k))` at the end
+//! of the period (`s = Yᵀ (V_r - V)` depends on the state and time only, so it is continuous across an
+//! update). That power is added to the bound of the subsystem each parameter belongs to and reported as
+//! [`StabilityReport::adaptation_hold_energy`]. Without it a start where the velocity errors grow within
+//! the first period (a light link on a stiff friction law, reaching its new velocity in less than a
+//! period) leaves a residual there that no control rate resolves.
+//!
 //! Over each control period the monitor forms the residual
 //! `r_i = ν_i(t_{k+1}) - ν_i(t_k) - ½Δt (w_i(t_k⁺) + w_i(t_{k+1}⁻))` (trapezoidal integral of the bound;
 //! positive = violated). The trapezoid's error over a period in which `w_i` is monotone is at most half
@@ -138,6 +149,11 @@ pub struct StabilityReport {
     /// dt` (J; negative when the hold dissipated): what the sampled loop adds to `ν_total` beyond the
     /// continuous-time theorem. Zero when the certificate is not shown the plant just before each update.
     pub hold_energy: f64,
+    /// Energy the sampled adaptation put into the balances over the run, `∫ Σ_k (θ_k - θ̂_k) (s_k(t) -
+    /// s_k(t_j)) dt` with `t_j` the start of each period (J): the estimates integrate the signal held
+    /// from the start of the period, the theorem the signal itself. Zero when the certificate is not shown
+    /// the plant just before each update, or the estimates are frozen.
+    pub adaptation_hold_energy: f64,
     /// Energy the plant's implicit friction step put into the joints' balances over the run,
     /// `∫ Σ_j e_q h B q̈ dt` (J): the simulator's own discretisation, which vanishes with its step `h`.
     pub integrator_energy: f64,
@@ -245,6 +261,8 @@ struct Balance {
     hold: f64,
     /// Power of the plant's implicit friction step summed over the joints, `Σ_j e_q h B q̈` (W).
     integrator: f64,
+    /// Power of the sampled adaptation, `Σ_k (θ_k - θ̂_k) (s_k(t) - s_k(t_j))` (W).
+    adaptation_hold: f64,
     /// A free-flying base's thruster flow `e₀ᵀ (F_r0 - F_0)` (W; 0 otherwise).
     thrust: f64,
     /// A free-floating base's estimate error power `Σ_b -e_bᵀ M_b δ_b` (W; 0 otherwise).
@@ -264,6 +282,7 @@ impl Balance {
             kinetic: 0.0,
             hold: 0.0,
             integrator: 0.0,
+            adaptation_hold: 0.0,
             thrust: 0.0,
             estimate: 0.0,
             time: 0.0,
@@ -334,6 +353,10 @@ pub struct StabilityMonitor {
     end_observed: bool,
     hold_energy: f64,
     integrator_energy: f64,
+    adaptation_hold_energy: f64,
+    /// The adaptation signal of the last observed step (arms, then a free-flying base): what the next
+    /// update integrates over the period.
+    held_signal: Vec<f64>,
     steps: usize,
     nu_initial: f64,
     nu_max: f64,
@@ -402,6 +425,7 @@ impl StabilityMonitor {
                 k_body.map(|i| format!("free-flying base: k_body[{i}]"))
             });
         let subsystems = names.len();
+        let parameters = true_parameters.len();
         StabilityMonitor {
             true_parameters,
             owner,
@@ -419,6 +443,8 @@ impl StabilityMonitor {
             end_observed: false,
             hold_energy: 0.0,
             integrator_energy: 0.0,
+            adaptation_hold_energy: 0.0,
+            held_signal: vec![0.0; parameters],
             steps: 0,
             nu_initial: 0.0,
             nu_max: 0.0,
@@ -468,6 +494,11 @@ impl StabilityMonitor {
         let mut current = std::mem::take(&mut self.current);
         self.balance_into(&mut current, controller, truth, None);
         self.current = current;
+        let signals = controller.adaptation_signal().iter();
+        let base = controller.base_adaptation_signal().into_iter().flatten();
+        for (held, s) in self.held_signal.iter_mut().zip(signals.chain(base)) {
+            *held = *s;
+        }
         let nu = self.current.total();
         self.max_kinetic = self.max_kinetic.max(self.current.kinetic);
         self.max_gross = self.max_gross.max(self.current.gross);
@@ -505,6 +536,8 @@ impl StabilityMonitor {
         // The hold error's power rises from zero just after the update to `after.hold` (trapezoid).
         self.hold_energy += 0.5 * dt * after.hold;
         self.integrator_energy += 0.5 * dt * (before.integrator + after.integrator);
+        // Like the torque's, the adaptation's hold error rises from zero just after the update.
+        self.adaptation_hold_energy += 0.5 * dt * after.adaptation_hold;
         self.estimate_energy += 0.5 * dt * (before.estimate + after.estimate);
         for i in 0..after.nu.len() {
             // r_i = Δν_i - ∫ w_i dt (trapezoid); as a rate, r_i / Δt.
@@ -541,6 +574,7 @@ impl StabilityMonitor {
         b.kinetic = 0.0;
         b.hold = 0.0;
         b.integrator = 0.0;
+        b.adaptation_hold = 0.0;
         b.thrust = 0.0;
         b.estimate = 0.0;
         b.closure_scale = 0.0;
@@ -561,6 +595,11 @@ impl StabilityMonitor {
                 if *rho > 0.0 {
                     b.nu[self.owner[k]] += (theta - estimate).powi(2) / (2.0 * rho);
                 }
+            }
+            // The end of a period: the estimates moved by the signal held since its start, the theorem's
+            // by the signal now.
+            if held.is_some() {
+                self.adaptation_hold_into(b, controller);
             }
         }
         // Boundary terms: the base's driving cuts (0 for a fixed base: V_r = V = 0 there; 0 for a
@@ -635,6 +674,29 @@ impl StabilityMonitor {
             boundary += p;
         }
         b.closure = telescoped - boundary;
+    }
+
+    /// The sampled adaptation's power `(θ - θ̂)ᵀ (s(t) - s(t_k))` of every adapted parameter into the
+    /// bound of its subsystem (module documentation). It is not a flow at a cut and stays out of the
+    /// gross power: the residuals' scale is the loop's virtual powers, and where there are none (no
+    /// velocity errors) a change of the parameter terms stays a residual without measure.
+    fn adaptation_hold_into(&self, b: &mut Balance, controller: &VdcController) {
+        let estimates = controller.parameters();
+        let base = controller.base_parameters();
+        let rho = estimates.rho.iter().chain(base.iter().flat_map(|e| &e.rho));
+        let estimate = (estimates.estimate.iter()).chain(base.iter().flat_map(|e| &e.estimate));
+        let signals = controller.adaptation_signal().iter();
+        let signal = signals.chain(controller.base_adaptation_signal().into_iter().flatten());
+        let parameters = self.true_parameters.iter().zip(&self.held_signal);
+        for (k, ((theta, held), ((rho, estimate), s))) in
+            parameters.zip(rho.zip(estimate).zip(signal)).enumerate()
+        {
+            if *rho > 0.0 {
+                let power = (theta - estimate) * (s - held);
+                b.bound[self.owner[k]] += power;
+                b.adaptation_hold += power;
+            }
+        }
     }
 
     /// A free-floating base's acceleration enters every body's `d/dt V_r` as the estimate `â` the
@@ -735,6 +797,7 @@ impl StabilityMonitor {
             max_bound_change,
             hold_energy: self.hold_energy,
             integrator_energy: self.integrator_energy,
+            adaptation_hold_energy: self.adaptation_hold_energy,
             base_estimate_energy: self.estimate_energy,
             control_period: self.period,
             max_gross_power: self.max_gross,
@@ -959,6 +1022,9 @@ mod tests {
         hold_energy: f64,
         /// `∫ Σ_j e_q h B q̈ dt`, the same trapezoid (J).
         integrator_energy: f64,
+        /// `∫ Σ_k (θ_k - θ̂_k) (s_k(t) - s_k(t_j)) dt` of the sampled adaptation, zero at each period's
+        /// start: half its end value times the period (J).
+        adaptation_hold_energy: f64,
         /// `∫ Σ_b -e_bᵀ M_b δ_b dt` of a free-floating base's acceleration estimate, the same trapezoid
         /// of the balances' own values (J).
         estimate_energy: f64,
@@ -1015,6 +1081,9 @@ mod tests {
         let mut trace = Trace::default();
         // The (hold, friction step) powers just after the previous update.
         let mut opening = Power::default();
+        // The adaptation signal the period's update holds, and the plant's true parameters.
+        let mut held_signal = vec![0.0; controller.adaptation_signal().len()];
+        let theta = controller.nominal_parameters().to_vec();
         for k in 0..=(rate as usize) {
             let (q, qd) = (plant.q().to_vec(), plant.qd().to_vec());
             held.copy_from_slice(&tau);
@@ -1054,6 +1123,18 @@ mod tests {
                 start,
             );
             now.estimate = monitor.current.estimate;
+            if k > 0 && ends {
+                let estimates = controller.parameters();
+                let power: f64 = (0..theta.len())
+                    .filter(|&i| estimates.rho[i] > 0.0 && controller.settings().adaptive)
+                    .map(|i| {
+                        let s = controller.adaptation_signal()[i];
+                        (theta[i] - estimates.estimate[i]) * (s - held_signal[i])
+                    })
+                    .sum();
+                trace.adaptation_hold_energy += 0.5 * dt * power;
+            }
+            held_signal.copy_from_slice(controller.adaptation_signal());
             if k > 0 {
                 let closing = closing.unwrap_or(now);
                 trace.hold_energy += 0.5 * dt * (opening.hold + closing.hold);
@@ -1146,14 +1227,15 @@ mod tests {
         let slow = certify_at(1000.0, settings(&robot()), None, true, |_| {});
         let fast = certify_at(4000.0, settings(&robot()), None, true, |_| {});
         assert!(slow.holds && fast.holds);
-        // Measured: 1.59e-2 at 1 kHz, 4.00e-3 at 4 kHz (3.96×), in the first period (the estimates
-        // start moving one period late); the resolution 8.47e-3 and 2.15e-3.
+        // Measured: 3.75e-7 at 1 kHz, 2.64e-8 at 4 kHz (14×), joint waist at t = 0.28 s; the resolution
+        // 2.59e-2 and 6.49e-3. Without the sampled adaptation's power in the bounds the first period
+        // dominated, 1.59e-2 and 4.00e-3: the estimates start moving one period late.
         assert!(
             slow.worst_residual > 3.0 * fast.worst_residual,
             "{slow:?} {fast:?}"
         );
         assert!(slow.max_bound_change > 3.0 * fast.max_bound_change);
-        assert!(slow.worst_residual < 5e-2 && fast.worst_residual < 1.2e-2);
+        assert!(slow.worst_residual < 1.2e-6 && fast.worst_residual < 8e-8);
     }
 
     #[test]
@@ -1196,6 +1278,11 @@ mod tests {
         assert!(close(r.hold_energy, trace.hold_energy), "{r:?} {trace:?}");
         assert!(
             close(r.integrator_energy, trace.integrator_energy),
+            "{r:?} {trace:?}"
+        );
+        assert!(trace.adaptation_hold_energy != 0.0, "{trace:?}");
+        assert!(
+            close(r.adaptation_hold_energy, trace.adaptation_hold_energy),
             "{r:?} {trace:?}"
         );
     }

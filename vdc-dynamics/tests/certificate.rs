@@ -196,10 +196,11 @@ fn holds_on_the_paper_experiment_with_a_residual_of_order_dt() {
         assert!(r.holds, "{}", r.verdict());
         assert!(r.theta_in_bounds && r.gains_positive && r.boundary_closed);
     }
-    // Measured: worst residual 2.10e-3 at 1 kHz, 5.27e-4 at 4 kHz (4.0×), against tolerances 3.5e-3
-    // and 8.6e-4 (both in the first period, where the estimates start moving one period late).
-    assert!(slow.worst_residual < 7.5e-3, "{slow:?}");
-    assert!(fast.worst_residual < 1.9e-3, "{fast:?}");
+    // Measured: worst residual 1.36e-7 at 1 kHz, 8.48e-9 at 4 kHz (16×, body left_link3 at 0.15 s),
+    // against tolerances 1.28e-2 and 3.17e-3. Without the sampled adaptation's power in the bounds it
+    // was 2.10e-3 and 5.27e-4, in the first period, where the estimates start moving one period late.
+    assert!(slow.worst_residual < 4.1e-7, "{slow:?}");
+    assert!(fast.worst_residual < 2.6e-8, "{fast:?}");
     assert!(slow.worst_residual > 3.0 * fast.worst_residual);
     // ν_total, relative to the largest kinetic error energy (1.56e-3 J): measured largest one-period
     // increase 3.2e-4 at 1 kHz and 2.0e-5 at 4 kHz (Δt²), all increases together 1.24e-3 and 1.47e-4.
@@ -216,9 +217,10 @@ fn holds_on_a_spatial_robot_under_gravity_with_a_residual_of_order_dt() {
     for r in [&slow, &fast] {
         assert!(r.holds, "{}", r.verdict());
     }
-    // Measured: worst residual 1.23e-3 at 1 kHz, 3.19e-4 at 4 kHz (3.9×), against tolerances 6.6e-3
-    // and 1.7e-3; all increases of ν_total together 2.4e-2 and 3.1e-3 of the largest kinetic error energy.
-    assert!(slow.worst_residual < 3.9e-3 && fast.worst_residual < 1.0e-3);
+    // Measured: worst residual 4.64e-8 at 1 kHz, 2.22e-9 at 4 kHz (21×), against tolerances 6.5e-3
+    // and 1.7e-3 (1.23e-3 and 3.19e-4 without the sampled adaptation's power); all increases of
+    // ν_total together 2.4e-2 and 3.1e-3 of the largest kinetic error energy.
+    assert!(slow.worst_residual < 1.4e-7 && fast.worst_residual < 6.7e-9);
     assert!(slow.worst_residual > 3.0 * fast.worst_residual);
     assert!(slow.cumulative_increase < 7.2e-2 && fast.cumulative_increase < 9.3e-3);
 }
