@@ -1541,6 +1541,67 @@ mod tests {
         );
     }
 
+    /// The sampled adaptation's power at the end of a period is `Σ (θ - θ̂) (s(t_{k+1}) - s(t_k))` over the
+    /// adapted parameters only: a frozen estimate does not move, so its error is a disturbance of the
+    /// kinetic terms, not a hold of the adaptation.
+    #[test]
+    fn the_sampled_adaptation_counts_the_adapted_parameters_only() {
+        let truth = robot();
+        let mut controller =
+            VdcController::new(truth.clone(), settings(&truth), waves(&truth)).unwrap();
+        // The parameter with the largest term of this period when all adapt (5.9e-3 W; many are 0 here:
+        // zero moments, the mass of a body turning about its origin).
+        let frozen = 26;
+        controller.set_adaptation_gain(frozen, 0.0).unwrap();
+        let mut monitor = StabilityMonitor::new(&controller, &truth);
+        let (q0, qd0) = start(&truth);
+        let mut plant = Plant::new(truth.clone(), &q0, &qd0).unwrap();
+        let mut tau = vec![0.0; truth.dof()];
+        controller.step(0.0, &q0, &qd0, &mut tau).unwrap();
+        let observe = |m: &mut StabilityMonitor, fed: &PlantTruth<'_>| {
+            m.observe(&controller, fed);
+        };
+        feed(
+            &mut plant,
+            &mut monitor,
+            &tau,
+            &controller,
+            &mut |_| {},
+            observe,
+        );
+        let opening = controller.adaptation_signal().to_vec();
+        let held = tau.clone();
+        plant.advance(&held, 1e-3, 2).unwrap();
+        let (q, qd) = (plant.q().to_vec(), plant.qd().to_vec());
+        controller.step(1e-3, &q, &qd, &mut tau).unwrap();
+        let end = |m: &mut StabilityMonitor, fed: &PlantTruth<'_>| {
+            m.observe_end_of_period(&controller, fed, &held)
+        };
+        feed(
+            &mut plant,
+            &mut monitor,
+            &held,
+            &controller,
+            &mut |_| {},
+            end,
+        );
+        let theta = controller.layout().values(&truth);
+        let estimates = controller.parameters();
+        let s = controller.adaptation_signal();
+        let term = |k: usize| (theta[k] - estimates.estimate[k]) * (s[k] - opening[k]);
+        let expected: f64 = (0..theta.len()).filter(|&k| k != frozen).map(term).sum();
+        assert!(
+            term(frozen).abs() > 1e-9,
+            "the frozen parameter's term {}",
+            term(frozen)
+        );
+        let found = monitor.end.adaptation_hold;
+        assert!(
+            expected != 0.0 && (found - expected).abs() <= 1e-12 * expected.abs(),
+            "{found} {expected}"
+        );
+    }
+
     /// Exact estimates, frozen: the tracking error is the zero-order hold's alone, so every virtual power
     /// is of the hold's size. Each period's integral has to run to the plant just before the update and
     /// count the hold's and the implicit friction step's power: through the state after the update the
