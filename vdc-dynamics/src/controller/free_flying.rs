@@ -227,3 +227,106 @@ pub(super) fn required_motion(
         acceleration_r: spatial(&dv_r, &domega_r),
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Rotation by the rotation vector `r` (angle |r| about r / |r|).
+    fn exp(r: Vector3<f64>) -> Matrix3<f64> {
+        Rotation3::new(r).into_inner()
+    }
+
+    /// A base that moves and turns, `p(t) = p₀ + v t`, `R(t) = R₀ exp(ω_b t)` (ω_b in the base frame), and a
+    /// target that does too, `p_d = a + b t + c t²/2`, `R_d = exp(n (w₀ t + w₁ t²/2)) R_d0` (ω_d = n (w₀ + w₁ t)
+    /// in the world, ω̇_d = n w₁).
+    fn at(t: f64) -> (Transform, SpatialVector, BasePoseTarget) {
+        let v_world = Vector3::new(0.3, -0.2, 0.1);
+        let omega_base = Vector3::new(0.2, -0.5, 0.4);
+        let rotation = exp(Vector3::new(0.3, 0.1, -0.2)) * exp(omega_base * t);
+        let pose = Transform {
+            rotation,
+            translation: Vector3::new(0.1, 0.2, -0.1) + v_world * t,
+        };
+        let velocity = spatial(&(rotation.transpose() * v_world), &omega_base);
+        let (a, b, c) = (
+            Vector3::new(0.5, -0.1, 0.2),
+            Vector3::new(-0.2, 0.3, 0.1),
+            Vector3::new(0.4, 0.2, -0.3),
+        );
+        let n = Vector3::new(1.0, 2.0, -2.0) / 3.0;
+        let (w0, w1) = (0.6, -0.8);
+        let target = BasePoseTarget {
+            position: a + b * t + c * (0.5 * t * t),
+            velocity: b + c * t,
+            acceleration: c,
+            rotation: exp(n * (w0 * t + 0.5 * w1 * t * t)) * exp(Vector3::new(-0.4, 0.7, 0.2)),
+            angular_velocity: n * (w0 + w1 * t),
+            angular_acceleration: n * w1,
+        };
+        (pose, velocity, target)
+    }
+
+    /// `V_r` against its definition, `Rᵀ (ṗ_d + λ (p_d - p))` and `Rᵀ ω_d + λ e_o` with `e_o = 2 sin(θ/2) a`
+    /// for the attitude error `Rᵀ R_d` = rotation by θ ≤ π about `a` (its logarithm), and `d/dt V_r` against
+    /// central differences of `V_r` along the motion.
+    #[test]
+    fn the_required_motion_is_its_definition_and_its_derivative() {
+        let lambda = 3.0;
+        let t = 0.4;
+        let (pose, velocity, target) = at(t);
+        let motion = required_motion(&pose, &velocity, &target, lambda);
+        let rt = pose.rotation.transpose();
+        let v_r = rt * (target.velocity + lambda * (target.position - pose.translation));
+        let log = Rotation3::from_matrix(&(rt * target.rotation)).scaled_axis();
+        let angle = log.norm();
+        assert!(angle > 0.3 && angle < 3.0, "{angle}");
+        let e_o = 2.0 * (0.5 * angle).sin() * log / angle;
+        let omega_r = rt * target.angular_velocity + lambda * e_o;
+        let defined = spatial(&v_r, &omega_r);
+        assert!((motion.velocity_r - defined).norm() < 1e-12, "{motion:?}");
+        assert!((motion.orientation_error - e_o).norm() < 1e-12);
+        assert!((motion.angle_error - angle).abs() < 1e-12);
+        assert!((motion.position_error - (target.position - pose.translation)).norm() < 1e-15);
+        let h = 1e-5;
+        let required = |t: f64| {
+            let (pose, velocity, target) = at(t);
+            required_motion(&pose, &velocity, &target, lambda).velocity_r
+        };
+        let difference = (required(t + h) - required(t - h)) / (2.0 * h);
+        // Central differences: error h² |V_r'''| / 6, about 1e-10 here, and round-off 1e-16 / h.
+        assert!(
+            (motion.acceleration_r - difference).norm() < 1e-8,
+            "{:?} {:?}",
+            motion.acceleration_r,
+            difference
+        );
+        assert!(motion.acceleration_r.norm() > 0.5);
+    }
+
+    /// Attitude errors near a half turn, where a rotation matrix's quaternion may come out with `w < 0`:
+    /// the error is always the shorter rotation, `2 sin(θ/2) a` with θ ≤ π.
+    #[test]
+    fn the_attitude_error_is_the_shorter_rotation() {
+        let (pose, velocity, mut target) = at(0.0);
+        let mut negative = 0;
+        for k in 0..24 {
+            let axis = Vector3::new((k as f64).sin(), (1.7 * k as f64).cos(), 0.5).normalize();
+            let angle = 2.6 + 0.02 * k as f64;
+            let error = exp(axis * angle);
+            target.rotation = pose.rotation * error;
+            let motion = required_motion(&pose, &velocity, &target, 1.0);
+            let e_o = 2.0 * (0.5 * angle).sin() * axis;
+            assert!(
+                (motion.orientation_error - e_o).norm() < 1e-9,
+                "{k}: {motion:?}"
+            );
+            assert!((motion.angle_error - angle).abs() < 1e-9, "{k}");
+            let raw =
+                UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(error));
+            negative += usize::from(raw.w < 0.0);
+        }
+        // The sign choice is exercised: some of these come out of the conversion with w < 0.
+        assert!(negative > 0);
+    }
+}
