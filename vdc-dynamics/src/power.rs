@@ -1504,16 +1504,22 @@ mod tests {
         );
     }
 
-    /// A frozen estimate (ρ = 0) has no parameter term, the others `(θ - θ̂)²/(2ρ)`: `ν` at the start,
-    /// on the trajectory (no velocity error), is their sum.
-    #[test]
-    fn a_frozen_estimate_has_no_parameter_term() {
-        let truth = robot();
+    /// The loop after its first step, observed, with the estimate `frozen` not adapted.
+    struct FirstStep {
+        controller: VdcController,
+        monitor: StabilityMonitor,
+        plant: Plant,
+        tau: Vec<f64>,
+        /// `ν_total` as the first observation returned it.
+        nu: f64,
+    }
+
+    fn first_step_with_a_frozen_estimate(truth: &Robot, frozen: usize) -> FirstStep {
         let mut controller =
-            VdcController::new(truth.clone(), settings(&truth), waves(&truth)).unwrap();
-        controller.set_adaptation_gain(0, 0.0).unwrap();
-        let mut monitor = StabilityMonitor::new(&controller, &truth);
-        let (q0, qd0) = start(&truth);
+            VdcController::new(truth.clone(), settings(truth), waves(truth)).unwrap();
+        controller.set_adaptation_gain(frozen, 0.0).unwrap();
+        let mut monitor = StabilityMonitor::new(&controller, truth);
+        let (q0, qd0) = start(truth);
         let mut plant = Plant::new(truth.clone(), &q0, &qd0).unwrap();
         let mut tau = vec![0.0; truth.dof()];
         controller.step(0.0, &q0, &qd0, &mut tau).unwrap();
@@ -1529,6 +1535,22 @@ mod tests {
             &mut |_| {},
             observe,
         );
+        FirstStep {
+            controller,
+            monitor,
+            plant,
+            tau,
+            nu,
+        }
+    }
+
+    /// A frozen estimate (ρ = 0) has no parameter term, the others `(θ - θ̂)²/(2ρ)`: `ν` at the start,
+    /// on the trajectory (no velocity error), is their sum.
+    #[test]
+    fn a_frozen_estimate_has_no_parameter_term() {
+        let truth = robot();
+        let first = first_step_with_a_frozen_estimate(&truth, 0);
+        let (controller, nu) = (first.controller, first.nu);
         let theta = controller.layout().values(&truth);
         let estimates = controller.parameters();
         assert_eq!(estimates.rho[0], 0.0);
@@ -1547,28 +1569,16 @@ mod tests {
     #[test]
     fn the_sampled_adaptation_counts_the_adapted_parameters_only() {
         let truth = robot();
-        let mut controller =
-            VdcController::new(truth.clone(), settings(&truth), waves(&truth)).unwrap();
         // The parameter with the largest term of this period when all adapt (5.9e-3 W; many are 0 here:
         // zero moments, the mass of a body turning about its origin).
         let frozen = 26;
-        controller.set_adaptation_gain(frozen, 0.0).unwrap();
-        let mut monitor = StabilityMonitor::new(&controller, &truth);
-        let (q0, qd0) = start(&truth);
-        let mut plant = Plant::new(truth.clone(), &q0, &qd0).unwrap();
-        let mut tau = vec![0.0; truth.dof()];
-        controller.step(0.0, &q0, &qd0, &mut tau).unwrap();
-        let observe = |m: &mut StabilityMonitor, fed: &PlantTruth<'_>| {
-            m.observe(&controller, fed);
-        };
-        feed(
-            &mut plant,
-            &mut monitor,
-            &tau,
-            &controller,
-            &mut |_| {},
-            observe,
-        );
+        let FirstStep {
+            mut controller,
+            mut monitor,
+            mut plant,
+            mut tau,
+            ..
+        } = first_step_with_a_frozen_estimate(&truth, frozen);
         let opening = controller.adaptation_signal().to_vec();
         let held = tau.clone();
         plant.advance(&held, 1e-3, 2).unwrap();
