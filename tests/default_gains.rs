@@ -178,6 +178,61 @@ fn friction_light_links() {
     tracks_with_the_defaults("tests/data/urdf/own/friction_light_links.urdf");
 }
 
+/// The stability certificate on stiff URDF friction (1 N·m Coulomb and 1 N·m·s/rad viscous on links of
+/// 0.1 kg): each control period's defect `ν̇_kin - w` holds neither the plant's accelerations nor its cut
+/// forces, so a joint velocity that settles within microseconds of crossing zero (Coulomb's slope
+/// `k_c/ε` against a tiny inertia) leaves no residual beyond rounding at 1 kHz or 4 kHz, while what the
+/// sampled loop adds beyond the theorem (the hold and the implicit friction step) shrinks with the period.
+#[test]
+fn the_certificate_holds_to_rounding_under_stiff_friction() {
+    let robot = root().join("tests/data/urdf/own/friction_light_links.urdf");
+    for adaptive in [false, true] {
+        let slow = write_scenario(&robot, adaptive, "certificate-1k");
+        let text = std::fs::read_to_string(&slow).unwrap();
+        let fast = slow.with_file_name(format!("certificate-4k-{adaptive}.toml"));
+        std::fs::write(
+            &fast,
+            text.replace("control_rate = 1000.0", "control_rate = 4000.0"),
+        )
+        .unwrap();
+        let [slow_report, fast_report] = [&slow, &fast].map(|path| {
+            let mut scenario = Scenario::load(path).unwrap_or_else(|e| panic!("{e}"));
+            scenario.simulation.certify = true;
+            let mut controller = VdcController::new(
+                scenario.plant.clone(),
+                scenario.controller.clone(),
+                std::mem::take(&mut scenario.trajectories),
+            )
+            .unwrap();
+            let mut plant = Plant::new(
+                scenario.plant.clone(),
+                &scenario.initial_q,
+                &scenario.initial_qd,
+            )
+            .unwrap();
+            let summary = simulate(
+                &mut plant,
+                &mut controller,
+                &scenario.simulation,
+                &mut |_| {},
+            )
+            .unwrap();
+            summary.stability.unwrap()
+        });
+        for r in [&slow_report, &fast_report] {
+            assert!(r.holds, "{}", r.verdict());
+            // Measured: 1.3e-15 and 4.3e-15 non-adaptive, 4.1e-15 and 2.0e-14 adaptive (worst
+            // residuals before the defect was integrated: 3.8e-3 and 6.0e-3 on Z1, not shrinking).
+            assert!(r.worst_residual < 1e-13, "{r:?}");
+        }
+        // Measured: 2.9e-4 and 1.8e-5 J non-adaptive (16×), 1.7e-3 and 3.5e-4 J adaptive (4.8×).
+        let sampled = |r: &StabilityReport| r.hold_energy + r.integrator_energy;
+        assert!(sampled(&slow_report) > 3.0 * sampled(&fast_report));
+        let _ = std::fs::remove_file(&slow);
+        let _ = std::fs::remove_file(&fast);
+    }
+}
+
 /// A URDF's `<dynamics damping friction>` is the joints' default friction in a scenario (plant and the
 /// controller's model), and the controller then models viscous friction; `[actuators]` keys override it
 /// and `urdf_friction = false` ignores it.

@@ -8,7 +8,7 @@ use std::process::Command;
 use serde_json::Value;
 
 /// The paper scenario's worst certificate residual, measured.
-const MEASURED_PAPER_RESIDUAL: f64 = 2.57e-7;
+const MEASURED_PAPER_RESIDUAL: f64 = 1.44e-13;
 
 fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -128,8 +128,9 @@ fn paper_scenario_meets_its_targets_and_writes_every_output() {
     assert_eq!(stability["holds"], true, "{stability}");
     assert_eq!(stability["theta_in_bounds"], true);
     assert!(stability["first_parameter_outside"].is_null());
-    // Measured on this scenario: worst residual 2.57e-7 (body right_link3, t = 5.0 s) against a
-    // tolerance of 1.28e-2; all increases of ν_total together 1.26e-3 of the largest kinetic error energy.
+    // Measured on this scenario: worst residual 1.44e-13 (body right_link2, t = 7.7 s), rounding,
+    // against a tolerance of 1.28e-2 (2.57e-7 when the bound itself was integrated against the exact
+    // Δν); all increases of ν_total together 1.26e-3 of the largest kinetic error energy.
     let worst = stability["worst_residual"].as_f64().unwrap();
     assert!(
         worst < 3.0 * MEASURED_PAPER_RESIDUAL,

@@ -78,13 +78,12 @@ fn the_space_robot_tracks_while_its_base_floats_and_momentum_is_kept() {
     // Nothing is free-flying: no base estimates.
     assert!(base.get("estimates").is_none(), "{base}");
     // The certificate with the base-acceleration estimate's error as a known input of every body:
-    // measured worst residual 4.0e-5 (body left_link3, first period; 1.9e-3 before the sampled
-    // adaptation was counted, 1.4e-1 without the estimate's term), the estimate's energy 1.0e-4 J,
-    // nu_total 0.1692 -> 0.1468 J.
+    // measured worst residual 3.1e-13 (body right_link3), rounding (4.0e-5 when the bounds themselves
+    // were integrated against the exact Δν), the estimate's energy 1.0e-4 J, nu_total 0.1692 -> 0.1468 J.
     let stability = &s["stability"];
     assert_eq!(stability["holds"], true, "{}", stability["verdict"]);
     let worst = number(&stability["worst_residual"]);
-    assert!(worst < 1.2e-4, "worst residual {worst:.3e}");
+    assert!(worst < 1e-12, "worst residual {worst:.3e}");
     let estimate = number(&stability["base_estimate_energy"]);
     assert!(
         estimate.abs() > 1e-6,

@@ -50,6 +50,12 @@ impl FloatingWorkspace {
         &self.ws.velocities
     }
 
+    /// Body accelerations of the last call, per body in its frame, gravity folded in (`[R_bᵀ(-g); 0]`
+    /// added).
+    pub fn accelerations(&self) -> &[SpatialVector] {
+        &self.ws.accelerations
+    }
+
     /// Cut forces of the last inverse-dynamics call (`^{B}F` per body; the root's is the base wrench).
     pub fn forces(&self) -> &[SpatialVector] {
         &self.ws.forces

@@ -46,6 +46,7 @@ mod floating_base;
 
 use std::sync::Arc;
 
+use nalgebra::Matrix3;
 use vdc_graph::spatial::SpatialVector;
 
 use crate::actuator::{Actuator, FrictionModel};
@@ -529,7 +530,7 @@ impl Plant {
     /// forces `^{B}F` (what each joint exerts on its body, from the true robot's inverse dynamics, external
     /// loads included), the body velocities, the external wrenches, and the true robot they belong to.
     /// Unmeasurable on hardware; the stability certificate uses them.
-    pub fn cut_forces(&mut self, qdd: &[f64]) -> Result<PlantTruth<'_>, DynamicsError> {
+    pub fn cut_forces<'a>(&'a mut self, qdd: &'a [f64]) -> Result<PlantTruth<'a>, DynamicsError> {
         if self.floating.is_some() {
             return self.floating_cut_forces(qdd);
         }
@@ -560,8 +561,11 @@ impl Plant {
             robot: &self.robot,
             q: &self.q,
             qd: &self.qd,
+            qdd,
             forces: &self.ws.forces,
             velocities: &self.ws.velocities,
+            accelerations: &self.ws.accelerations,
+            root_rotation: Matrix3::identity(),
             external,
             implicit_friction: &self.implicit_friction,
             base_acceleration: None,

@@ -12,23 +12,41 @@
 //! with `F` the plant's *true* cut forces (its own inverse dynamics at its actual accelerations) and `F_r`
 //! the controller's required ones.
 //!
+//! # The residual: the defect, integrated
+//!
+//! Over each control period `[t_k, t_{k+1}]` the monitor forms the residual `r_i = Δν_i - ∫ w_i dt`
+//! (positive = violated). `ν_i` is a kinetic part (`½ eᵀ M e`, `½ I_m e_q²`) and parameter terms that move
+//! only at an update, and the kinetic part's derivative is known at every sample from the plant's true
+//! accelerations: `eᵀ M ė` with `ė = d/dt V_r - d/dt V` (the controller's required and the plant's true
+//! body accelerations, each with its own gravity folded in), `I_m e_q (q̈_r - q̈)`. So
+//!
+//! ```text
+//!   r_i = Δ(parameter terms of ν_i) + ∫ d_i dt,   d_i = ν̇_kin,i - w_i,
+//! ```
+//!
+//! and the trapezoid integrates the *defect* `d_i`, from just after the update at `t_k` to just before the
+//! one at `t_{k+1}`. Through Newton–Euler of the plant the defect holds neither the plant's accelerations
+//! nor its cut forces — they cancel between `ν̇_kin,i` and `w_i` — so it is continuous in the state even
+//! where those are not: a light link on a stiff friction law, whose velocity settles within microseconds
+//! of crossing zero (Coulomb's slope `k_c/ε` against a tiny inertia), makes `w_i` jump within a period, and
+//! a trapezoid of `w_i` against the exact `Δν_i` is then off by the jump at every rate. For a body the
+//! defect is the model error's power `(θ - θ̂)ᵀ s`, for a joint `e_q ((I_m - Î_m) q̈_r + f(q̇) - f̂(q̇_r))`,
+//! whose friction part is `≤ 0` for a monotone law modelled exactly; forces that are not the plant's, a
+//! controller whose gravity is not the plant's, a regressor that does not reproduce the plant's dynamics
+//! all leave a defect the residual shows.
+//!
 //! # The sampled loop
 //!
-//! The controller holds its torque `τ_k` over the period `[t_k, t_{k+1})`, so the plant's accelerations
-//! and cut forces — and with them every `w_i` — jump at each control step, when `τ_k` gives way to
-//! `τ_{k+1}`. The integral of `w_i` over a period therefore runs from its value just after the update at
-//! `t_k` to its value just *before* the update at `t_{k+1}`: the plant's truth at `t_{k+1}` under the held
-//! `τ_k` ([`StabilityMonitor::observe_end_of_period`]). A trapezoid through the value after the update
-//! instead is off by half the jump, and where the model is exact the jump is as large as the virtual
-//! powers themselves: the tracking error is then caused by the hold alone, so both scale with `Δt` and
-//! their ratio does not shrink.
-//!
-//! While the torque is held the body inequalities stay identities (they are the algebra of
-//! `F*_r = Y θ̂ + K (V_r - V)` against Newton–Euler, whatever torque acts), but a joint's is short by the
-//! power of the hold error, `e_q (τ_law - τ_held)`: the law's torque `τ_law(t)` at the current state is
-//! what the theorem assumes the actuator applies. That term is zero just after an update and
-//! `e_q(t_{k+1}) (τ_{k+1} - τ_k)` at the end of the period, and it is added to the joint's bound: it is
-//! the sampled loop's own input, reported as [`StabilityReport::hold_energy`].
+//! The controller holds its torque `τ_k` over the period, so the plant's accelerations and cut forces jump
+//! at each control step, when `τ_k` gives way to `τ_{k+1}`; the period's end is the plant's truth at
+//! `t_{k+1}` under the held `τ_k` ([`StabilityMonitor::observe_end_of_period`]). While the torque is held
+//! the body balances stay identities (the algebra of `F*_r = Y θ̂ + K (V_r - V)` against Newton–Euler,
+//! whatever torque acts), but a joint's is short by the power of the hold error, `e_q (τ_law - τ_held)`:
+//! the law's torque `τ_law(t)` at the current state is what the theorem assumes the actuator applies.
+//! That term is zero just after an update and `e_q(t_{k+1}) (τ_{k+1} - τ_k)` at the end of the period,
+//! and it is added to the joint's bound: it is the sampled loop's own input, reported as
+//! [`StabilityReport::hold_energy`]. The simulator's implicit friction step `e_q h B q̈` is another
+//! ([`StabilityReport::integrator_energy`]).
 //!
 //! The estimates are sampled the same way: the P-function update at `t_{k+1}` integrates the signal
 //! `s(t_k)` of the step that opened the period, `θ̂_{k+1} = P(θ̂_k + ρ s(t_k) Δt)`, where the theorem
@@ -37,17 +55,16 @@
 //! `(θ - θ̂)ᵀ (s(t) - s(t_k))`, zero just after the update and `(θ - θ̂)ᵀ (s(t_{k+1}) - s(t_k))` at the end
 //! of the period (`s = Yᵀ (V_r - V)` depends on the state and time only, so it is continuous across an
 //! update). That power is added to the bound of the subsystem each parameter belongs to and reported as
-//! [`StabilityReport::adaptation_hold_energy`]. Without it a start where the velocity errors grow within
-//! the first period (a light link on a stiff friction law, reaching its new velocity in less than a
-//! period) leaves a residual there that no control rate resolves.
+//! [`StabilityReport::adaptation_hold_energy`]. With it, an unprojected update leaves no residual at
+//! all: the parameter terms' jump `-Δθ̂ᵀ m / ρ` (`m = θ - ½(θ̂_k + θ̂_{k+1})`) is the trapezoid of the
+//! defect with the opposite sign. These inputs are `O(Δt)`; the residual of a loop that meets the
+//! theorem is rounding, plus what the projection changes.
 //!
-//! Over each control period the monitor forms the residual
-//! `r_i = ν_i(t_{k+1}) - ν_i(t_k) - ½Δt (w_i(t_k⁺) + w_i(t_{k+1}⁻))` (trapezoidal integral of the bound;
-//! positive = violated). The trapezoid's error over a period in which `w_i` is monotone is at most half
-//! the change of `w_i` across it, so the residual *rate* `r_i / Δt` of a loop that meets the theorem is
-//! below `½ max|w_i(t_{k+1}⁻) - w_i(t_k⁺)|`, which is `O(Δt)`. It is reported relative to the largest
-//! gross virtual power of the run (the sum over all subsystems of `yᵀQy + Σ|p|`), a dimensionless number,
-//! and judged against [`residual_tolerance`]: a multiple of that change.
+//! The residual *rate* `r_i / Δt` is reported relative to the largest gross virtual power of the run (the
+//! sum over all subsystems of `yᵀQy + Σ|p|`), a dimensionless number, and judged against
+//! [`residual_tolerance`]: a multiple of the largest change of any `w_i` across a period, the sampling's
+//! resolution of the bounds themselves — a conservative threshold, far above the residual of a loop that
+//! meets the theorem (rounding), that a loop breaking it passes by an `O(1)` residual.
 //!
 //! A free-flying base (the controller flies it, [`VdcController::set_free_flying`]) is one more
 //! subsystem, the last: `ν_0 = ½ e₀ᵀ M₀ e₀ + Σ (θ₀ - θ̂₀)²/(2ρ)` and
@@ -60,7 +77,8 @@
 //! adaptation bounds, every gain positive), and `ν_total = Σ ν_i` with its largest one-period increase and
 //! the sum of all its increases, both relative to the largest kinetic error energy seen.
 
-use vdc_graph::spatial::SpatialVector;
+use nalgebra::Matrix3;
+use vdc_graph::spatial::{SpatialVector, spatial};
 
 use crate::controller::VdcController;
 use crate::external::ExternalWrenches;
@@ -69,12 +87,11 @@ pub use crate::parameters::{
 };
 use crate::robot::Robot;
 
-/// The residual tolerance as a multiple of the trapezoid rule's resolution (see [`residual_tolerance`]).
+/// The residual tolerance as a multiple of the bounds' sampling resolution (see [`residual_tolerance`]).
 ///
-/// The trapezoid's error over a period where the integrand is monotone is at most half its change across
-/// the period, so a factor of ½ would do for a loop that meets the theorem; 3 leaves room for an
-/// integrand that turns within a period (the parameter estimates' projection switching on, a friction
-/// law's knee).
+/// A trapezoid of a bound `w_i` over a period where it is monotone is off by at most half its change
+/// across the period; the residual integrates the defect instead (module documentation), which is
+/// rounding where the theorem holds, so 3 times that change is a conservative threshold.
 pub const RESIDUAL_TOLERANCE_FACTOR: f64 = 3.0;
 
 /// Relative closure of the telescoping sum of the flows accepted as round-off (measured 1e-16).
@@ -83,12 +100,13 @@ pub const BOUNDARY_TOLERANCE: f64 = 1e-12;
 /// The tolerance on the relative worst residual:
 /// `RESIDUAL_TOLERANCE_FACTOR · max_{i,k} |w_i(t_{k+1}⁻) - w_i(t_k⁺)| / max gross power`.
 ///
-/// Why: the trapezoidal integral of a subsystem's bound `w_i` over one period cannot be trusted closer
-/// than the change of `w_i` across that period, from just after the update at `t_k` to just before the
-/// one at `t_{k+1}` (module documentation). That change is `Δt · max|ẇ_i|`, so the tolerance is
-/// proportional to the control period and shrinks with it, like the residual of a correct sampled
-/// loop; a run that breaks the assumptions has a residual that does not shrink. `max_bound_change` is
-/// the largest such change relative to the gross power, as [`StabilityReport::max_bound_change`].
+/// Why: a check that sampled only the bounds `w_i` could not resolve a violation smaller than the change
+/// of `w_i` across one period, from just after the update at `t_k` to just before the one at `t_{k+1}`;
+/// that change is `Δt · max|ẇ_i|` where `w_i` is smooth, so the threshold shrinks with the control
+/// period. The residual itself integrates the defect and is rounding for a loop that meets the theorem
+/// (module documentation), so the threshold is conservative: a loop that breaks the theorem shows an
+/// `O(1)` residual that does not shrink with the period. `max_bound_change` is the largest such change
+/// relative to the gross power, as [`StabilityReport::max_bound_change`].
 pub fn residual_tolerance(max_bound_change: f64) -> f64 {
     RESIDUAL_TOLERANCE_FACTOR * max_bound_change
 }
@@ -245,6 +263,12 @@ impl StabilityReport {
 struct Balance {
     /// `ν_i` per subsystem: bodies 1.. first (index b - 1), then joints (index bodies + j).
     nu: Vec<f64>,
+    /// The parameter-error terms `Σ (θ - θ̂)²/(2ρ)` of `ν_i` per subsystem (J): the part of `ν_i` that
+    /// moves only at an update.
+    parameter_terms: Vec<f64>,
+    /// `d/dt` of the kinetic part of `ν_i` per subsystem (W), from the plant's true accelerations:
+    /// `eᵀ M ė` for a body, `I_m e_q ė_q` for a joint.
+    rate: Vec<f64>,
     /// `w_i = -yᵀQy + Σ p_driven - Σ p_driving` per subsystem (W).
     bound: Vec<f64>,
     /// Gross power `yᵀQy + Σ |p|` summed over the subsystems (W).
@@ -275,6 +299,8 @@ impl Balance {
     fn new(subsystems: usize) -> Balance {
         Balance {
             nu: vec![0.0; subsystems],
+            parameter_terms: vec![0.0; subsystems],
+            rate: vec![0.0; subsystems],
             bound: vec![0.0; subsystems],
             gross: 0.0,
             closure: 0.0,
@@ -312,10 +338,19 @@ pub struct PlantTruth<'a> {
     pub q: &'a [f64],
     /// Measured joint velocities.
     pub qd: &'a [f64],
+    /// The joint accelerations `q̈` the plant has under the applied torque (what `forces` was computed
+    /// at).
+    pub qdd: &'a [f64],
     /// True cut force `^{B}F` at each body's driven cut (what its joint exerts on it), by body index.
     pub forces: &'a [SpatialVector],
     /// True body velocities `V`, by body index.
     pub velocities: &'a [SpatialVector],
+    /// True body accelerations `d/dt V` at `qdd`, by body index (the root's included), with the plant's
+    /// gravity folded in as the inverse dynamics does (`[R_bᵀ(-g); 0]` added).
+    pub accelerations: &'a [SpatialVector],
+    /// `^{I}R_{B_0}`, the root link's orientation in the world (the identity for a fixed base): where the
+    /// plant's gravity and the controller's act on the root.
+    pub root_rotation: Matrix3<f64>,
     /// External wrenches acting on each body (environment on robot, body frame), by body index; empty
     /// when none act.
     pub external: &'a [SpatialVector],
@@ -345,6 +380,9 @@ pub struct StabilityMonitor {
     deltas: Vec<SpatialVector>,
     /// `∫ Σ_b -e_bᵀ M_b δ_b dt` (J).
     estimate_energy: f64,
+    /// Per body, the plant's gravity fold less the controller's, `[R_bᵀ(g_c - g); 0]`: what separates
+    /// the difference of the two folded accelerations from the true `ė_b`.
+    folds: Vec<SpatialVector>,
     previous: Balance,
     current: Balance,
     /// The balance at the end of the period that closes at the next observed step, under the held torque.
@@ -437,6 +475,7 @@ impl StabilityMonitor {
             base,
             deltas: vec![SpatialVector::zeros(); model.bodies().len()],
             estimate_energy: 0.0,
+            folds: vec![SpatialVector::zeros(); model.bodies().len()],
             previous: Balance::new(subsystems),
             current: Balance::new(subsystems),
             end: Balance::new(subsystems),
@@ -471,8 +510,8 @@ impl StabilityMonitor {
     /// this step (its required velocities and forces at the new state) against the plant's truth at
     /// this instant *under the torque `held` over the period* — its accelerations and cut forces just
     /// before the update. Call it before [`StabilityMonitor::observe`] of the same step; without it the
-    /// period's integral ends at the state after the update, and the residual includes half the jump of
-    /// the balances the update causes. Allocates nothing.
+    /// period's integral ends at the state after the update, where the hold's and the sampled
+    /// adaptation's power is not seen. Allocates nothing.
     pub fn observe_end_of_period(
         &mut self,
         controller: &VdcController,
@@ -519,8 +558,8 @@ impl StabilityMonitor {
     }
 
     /// The residual of every subsystem over the period from the previous step to this one: from the
-    /// balance just after the previous update to the one just before this update when it was observed
-    /// (`ν` is continuous, so its change is the same either way).
+    /// balance just after the previous update to the one just before this update when it was observed:
+    /// the parameter terms' jump at the update plus the trapezoid of the defect `ν̇_kin - w`.
     fn judge_period(&mut self) {
         let before = &self.previous;
         let after = if self.end_observed && self.end.time == self.current.time {
@@ -540,8 +579,12 @@ impl StabilityMonitor {
         self.adaptation_hold_energy += 0.5 * dt * after.adaptation_hold;
         self.estimate_energy += 0.5 * dt * (before.estimate + after.estimate);
         for i in 0..after.nu.len() {
-            // r_i = Δν_i - ∫ w_i dt (trapezoid); as a rate, r_i / Δt.
-            let rate = (after.nu[i] - before.nu[i]) / dt - 0.5 * (after.bound[i] + before.bound[i]);
+            // r_i = Δν_i - ∫ w_i dt = Δ(parameter terms) + ∫ (ν̇_kin,i - w_i) dt, the defect integrated by
+            // the trapezoid; as a rate, r_i / Δt.
+            let defect_before = before.rate[i] - before.bound[i];
+            let defect_after = after.rate[i] - after.bound[i];
+            let rate = (after.parameter_terms[i] - before.parameter_terms[i]) / dt
+                + 0.5 * (defect_after + defect_before);
             self.max_bound_change = self
                 .max_bound_change
                 .max((after.bound[i] - before.bound[i]).abs());
@@ -569,6 +612,8 @@ impl StabilityMonitor {
         let gains = &controller.settings().gains;
         let bodies = self.bodies;
         b.nu.fill(0.0);
+        b.parameter_terms.fill(0.0);
+        b.rate.fill(0.0);
         b.bound.fill(0.0);
         b.gross = 0.0;
         b.kinetic = 0.0;
@@ -593,7 +638,9 @@ impl StabilityMonitor {
                 .enumerate()
             {
                 if *rho > 0.0 {
-                    b.nu[self.owner[k]] += (theta - estimate).powi(2) / (2.0 * rho);
+                    let term = (theta - estimate).powi(2) / (2.0 * rho);
+                    b.nu[self.owner[k]] += term;
+                    b.parameter_terms[self.owner[k]] += term;
                 }
             }
             // The end of a period: the estimates moved by the signal held since its start, the theorem's
@@ -607,6 +654,7 @@ impl StabilityMonitor {
         // subsystem instead, with its own ν and flows (`base_balance`), and its thrusters the boundary.
         let mut boundary = 0.0;
         let mut telescoped = 0.0;
+        self.gravity_folds(controller, truth);
         for (j, joint) in model.joints().iter().enumerate() {
             let (child, parent) = (joint.child_body, joint.parent_body);
             let e = snap.velocities_r[child] - truth.velocities[child];
@@ -627,8 +675,15 @@ impl StabilityMonitor {
                 .velocity_to_child(&e_parent)
                 .dot(&compiled.motion_at(truth.q[j]).force_to_parent(&force_error));
             let body = child - 1;
-            let kinetic_body = 0.5 * e.dot(&robot.inertias()[child].momentum(&e));
+            let momentum = robot.inertias()[child].momentum(&e);
+            let kinetic_body = 0.5 * e.dot(&momentum);
             b.nu[body] += kinetic_body;
+            // d/dt ½ eᵀ M e = (M e)ᵀ ė, with ė = d/dt V_r - d/dt V from the controller's required and the
+            // plant's true accelerations, each with its own gravity folded in (`folds` undoes the
+            // difference).
+            let e_dot =
+                snap.accelerations_r[child] - truth.accelerations[child] + self.folds[child];
+            b.rate[body] += momentum.dot(&e_dot);
             b.bound[body] += -dissipation_body + p_bottom;
             let rotor = 0.5 * robot.actuators()[j].rotor_inertia * e_q * e_q;
             // The joint's balance as the plant integrates it: its actuator equation
@@ -641,6 +696,8 @@ impl StabilityMonitor {
             b.hold += hold;
             b.integrator += integrator;
             b.nu[bodies + j] += rotor;
+            b.rate[bodies + j] +=
+                robot.actuators()[j].rotor_inertia * e_q * (snap.qdd_r[j] - truth.qdd[j]);
             b.bound[bodies + j] += -dissipation_joint + p_top_joint - p_bottom + hold + integrator;
             match (parent, self.base) {
                 (0, None) => boundary += p_top_parent,
@@ -699,6 +756,20 @@ impl StabilityMonitor {
         }
     }
 
+    /// Per body, `[R_bᵀ(g_c - g); 0]`: the plant's gravity fold `[R_bᵀ(-g); 0]` less the controller's
+    /// `[R_bᵀ(-g_c); 0]`, carried from the root like the folds themselves (a motion with no angular part
+    /// turns with the body). Zero where the controller compensates the plant's gravity.
+    fn gravity_folds(&mut self, controller: &VdcController, truth: &PlantTruth<'_>) {
+        let difference = controller.robot().gravity() - truth.robot.gravity();
+        let root = truth.root_rotation.transpose() * difference;
+        self.folds[0] = spatial(&root, &nalgebra::Vector3::zeros());
+        let snap = controller.snapshot();
+        for joint in truth.robot.model().joints() {
+            let (child, parent) = (joint.child_body, joint.parent_body);
+            self.folds[child] = snap.placements[child].velocity_to_child(&self.folds[parent]);
+        }
+    }
+
     /// A free-floating base's acceleration enters every body's `d/dt V_r` as the estimate `â` the
     /// controller was given, not the true `a`: body `b`'s required acceleration is off by
     /// `δ_b = ^bX_0 (â - a)` (carried like a velocity, `δ_c = Uᵀ δ_p`, exactly, since `V_r0 = V_0` makes
@@ -725,6 +796,8 @@ impl StabilityMonitor {
             self.deltas[child] = snap.placements[child].velocity_to_child(&self.deltas[parent]);
             let e = snap.velocities_r[child] - truth.velocities[child];
             let p = -e.dot(&truth.robot.inertias()[child].momentum(&self.deltas[child]));
+            // The true d/dt V_r is the controller's less δ_b: the kinetic rate has the same term.
+            b.rate[child - 1] += p;
             b.bound[child - 1] += p;
             b.estimate += p;
             b.gross += p.abs();
@@ -745,7 +818,10 @@ impl StabilityMonitor {
     ) {
         let snap = controller.snapshot();
         let e = snap.velocities_r[0] - truth.velocities[0];
-        let kinetic = 0.5 * e.dot(&truth.robot.inertias()[0].momentum(&e));
+        let momentum = truth.robot.inertias()[0].momentum(&e);
+        let kinetic = 0.5 * e.dot(&momentum);
+        let e_dot = snap.accelerations_r[0] - truth.accelerations[0] + self.folds[0];
+        b.rate[base] += momentum.dot(&e_dot);
         let dissipation: f64 = (0..6).map(|r| k[r] * e[r] * e[r]).sum();
         let p_thrust = e.dot(&(snap.forces_r[0] - truth.forces[0]));
         b.nu[base] += kinetic;
@@ -1192,7 +1268,8 @@ mod tests {
         let (robot, q, mut qd) = (t.robot.clone(), t.q.to_vec(), t.qd.to_vec());
         let (mut forces, mut velocities) = (t.forces.to_vec(), t.velocities.to_vec());
         let (mut external, mut implicit) = (t.external.to_vec(), t.implicit_friction.to_vec());
-        let base_acceleration = t.base_acceleration;
+        let (base_acceleration, root_rotation) = (t.base_acceleration, t.root_rotation);
+        let accelerations = t.accelerations.to_vec();
         corrupt(Corrupted {
             qd: &mut qd,
             forces: &mut forces,
@@ -1205,8 +1282,11 @@ mod tests {
             robot: &robot,
             q: &q,
             qd: &qd,
+            qdd: &qdd,
             forces: &forces,
             velocities: &velocities,
+            accelerations: &accelerations,
+            root_rotation,
             external: &external,
             implicit_friction: &implicit,
             base_acceleration,
@@ -1223,19 +1303,23 @@ mod tests {
     }
 
     #[test]
-    fn the_residual_is_of_order_dt() {
+    fn the_residual_is_rounding_and_the_sampled_loop_s_inputs_are_of_order_dt() {
         let slow = certify_at(1000.0, settings(&robot()), None, true, |_| {});
         let fast = certify_at(4000.0, settings(&robot()), None, true, |_| {});
         assert!(slow.holds && fast.holds);
-        // Measured: 3.75e-7 at 1 kHz, 2.64e-8 at 4 kHz (14×), joint waist at t = 0.28 s; the resolution
-        // 2.59e-2 and 6.49e-3. Without the sampled adaptation's power in the bounds the first period
-        // dominated, 1.59e-2 and 4.00e-3: the estimates start moving one period late.
-        assert!(
-            slow.worst_residual > 3.0 * fast.worst_residual,
-            "{slow:?} {fast:?}"
-        );
+        // Measured: 5.95e-13 at 1 kHz, 2.99e-12 at 4 kHz (body torso), rounding: the defect
+        // ν̇_kin - w the trapezoid integrates holds neither the plant's accelerations nor its cut
+        // forces. (Integrating w itself against the exact Δν left 3.75e-7 and 2.64e-8, the trapezoid's
+        // own error.)
+        assert!(slow.worst_residual < 1e-11 && fast.worst_residual < 1e-11);
+        // What the sampled loop adds beyond the theorem shrinks with the period: measured hold
+        // energies 4.78e-5 and 1.17e-5 J (4.1×), the sampled adaptation's 4.81e-5 and 1.20e-5 J
+        // (4.0×), the implicit friction step's 7.56e-6 and 1.83e-6 J (4.1×), the resolution 2.59e-2 and
+        // 6.49e-3.
+        assert!(slow.hold_energy > 3.0 * fast.hold_energy && fast.hold_energy > 0.0);
+        assert!(slow.adaptation_hold_energy > 3.0 * fast.adaptation_hold_energy);
+        assert!(slow.integrator_energy > 3.0 * fast.integrator_energy);
         assert!(slow.max_bound_change > 3.0 * fast.max_bound_change);
-        assert!(slow.worst_residual < 1.2e-6 && fast.worst_residual < 8e-8);
     }
 
     #[test]
@@ -1613,9 +1697,9 @@ mod tests {
     }
 
     /// Exact estimates, frozen: the tracking error is the zero-order hold's alone, so every virtual power
-    /// is of the hold's size. Each period's integral has to run to the plant just before the update and
-    /// count the hold's and the implicit friction step's power: through the state after the update the
-    /// same run fails, and without the friction step its residual is a hundred times larger.
+    /// is of the hold's size, and the residual is rounding. The period's end under the held torque is
+    /// where the hold's power is seen; without the implicit friction step's power the residual is that
+    /// power.
     #[test]
     fn where_the_model_is_exact_the_sampled_loop_is_its_own_input() {
         let exact = || {
@@ -1626,21 +1710,25 @@ mod tests {
         };
         let r = certify(exact(), None, |_| {});
         assert!(r.holds, "{}", r.verdict());
-        // Measured: 6.5e-4 within 0.71 (the integrand changes by its own size within a period here,
-        // the hold growing from zero at each update, so the trapezoid's resolution is coarse).
-        assert!(r.worst_residual < 2e-3, "{r:?}");
+        // Measured: 3.4e-15 within 0.71: rounding.
+        assert!(r.worst_residual < 1e-13, "{r:?}");
         assert!(r.hold_energy != 0.0 && r.integrator_energy != 0.0, "{r:?}");
         // Without adaptation `ν` is the kinetic error energy alone, rotors included.
         let kinetic = r.max_kinetic_error_energy;
         assert!((r.nu_max - kinetic).abs() <= 1e-12 * kinetic, "{r:?}");
-        // Measured: 8.9e-2 > 6.2e-2 through the state after each update.
+        // Through the state after each update the period's end is under the new torque, not the held
+        // one: the defect is the same (it holds no torque), measured 1.2e-14, but the hold's power at
+        // the end of each period is not seen.
         let after_the_update = certify_at(1000.0, exact(), None, false, |_| {});
-        assert!(!after_the_update.holds, "{after_the_update:?}");
-        assert_eq!(after_the_update.worst_subsystem, "body arm");
-        // Measured: 6.9e-2 at joint shoulder, 107 times the residual with the step counted.
+        assert!(after_the_update.holds, "{after_the_update:?}");
+        assert!(after_the_update.worst_residual < 1e-13);
+        assert_eq!(after_the_update.hold_energy, 0.0);
+        // Measured: 6.9e-2 at joint shoulder, 2e13 times the residual with the step counted: the step's
+        // power e_q h B q̈ is a defect of its own (inside the resolution of 0.88, which is judged).
         let without_the_step = certify(exact(), None, |c| c.implicit_friction.clear());
+        assert_eq!(without_the_step.worst_subsystem, "joint shoulder");
         assert!(
-            without_the_step.worst_residual > 30.0 * r.worst_residual,
+            without_the_step.worst_residual > 1e-3,
             "{without_the_step:?}"
         );
     }

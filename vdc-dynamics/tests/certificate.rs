@@ -1,5 +1,6 @@
 //! The stability certificate on both sides: it holds on the paper's planar dual arm and on a spatial
-//! quad-arm torso under gravity, with a residual that shrinks with the control period; it fails, naming
+//! quad-arm torso under gravity, with a residual at rounding and the sampled loop's own inputs (hold,
+//! sampled adaptation, implicit friction step) shrinking with the control period; it fails, naming
 //! what is wrong, on runs that break the theorem's assumptions (a true parameter outside its bounds, the
 //! controller's gravity different from the plant's). Short runs keep the suite cheap.
 
@@ -189,19 +190,24 @@ fn certify(experiment: &Experiment, rate: f64, duration: f64) -> StabilityReport
 }
 
 #[test]
-fn holds_on_the_paper_experiment_with_a_residual_of_order_dt() {
+fn holds_on_the_paper_experiment_to_rounding_with_sampled_inputs_of_order_dt() {
     let slow = certify(&paper(), 1000.0, 2.0);
     let fast = certify(&paper(), 4000.0, 2.0);
     for r in [&slow, &fast] {
         assert!(r.holds, "{}", r.verdict());
         assert!(r.theta_in_bounds && r.gains_positive && r.boundary_closed);
     }
-    // Measured: worst residual 1.36e-7 at 1 kHz, 8.48e-9 at 4 kHz (16×, body left_link3 at 0.15 s),
-    // against tolerances 1.28e-2 and 3.17e-3. Without the sampled adaptation's power in the bounds it
-    // was 2.10e-3 and 5.27e-4, in the first period, where the estimates start moving one period late.
-    assert!(slow.worst_residual < 4.1e-7, "{slow:?}");
-    assert!(fast.worst_residual < 2.6e-8, "{fast:?}");
-    assert!(slow.worst_residual > 3.0 * fast.worst_residual);
+    // Measured: worst residual 1.04e-13 at 1 kHz, 5.63e-13 at 4 kHz, rounding (tolerances 1.28e-2 and
+    // 3.17e-3): the trapezoid integrates the defect ν̇_kin - w, which holds neither the plant's
+    // accelerations nor its cut forces. Integrating w itself against the exact Δν left 1.36e-7 and
+    // 8.48e-9, its own quadrature error.
+    assert!(slow.worst_residual < 2e-12, "{slow:?}");
+    assert!(fast.worst_residual < 2e-12, "{fast:?}");
+    // The sampled loop's own inputs are of order Δt: measured hold 1.75e-5 and 4.29e-6 J (4.1×),
+    // sampled adaptation 2.34e-5 and 5.81e-6 J (4.0×), implicit friction step 7.72e-6 and 1.92e-6 J.
+    assert!(slow.hold_energy > 3.0 * fast.hold_energy && fast.hold_energy > 0.0);
+    assert!(slow.adaptation_hold_energy > 3.0 * fast.adaptation_hold_energy);
+    assert!(slow.integrator_energy > 3.0 * fast.integrator_energy);
     // ν_total, relative to the largest kinetic error energy (1.56e-3 J): measured largest one-period
     // increase 3.2e-4 at 1 kHz and 2.0e-5 at 4 kHz (Δt²), all increases together 1.24e-3 and 1.47e-4.
     assert!(slow.max_step_increase < 1e-3 && fast.max_step_increase < 6e-5);
@@ -211,17 +217,20 @@ fn holds_on_the_paper_experiment_with_a_residual_of_order_dt() {
 }
 
 #[test]
-fn holds_on_a_spatial_robot_under_gravity_with_a_residual_of_order_dt() {
+fn holds_on_a_spatial_robot_under_gravity_to_rounding_with_sampled_inputs_of_order_dt() {
     let slow = certify(&quad_arm(), 1000.0, 1.0);
     let fast = certify(&quad_arm(), 4000.0, 1.0);
     for r in [&slow, &fast] {
         assert!(r.holds, "{}", r.verdict());
     }
-    // Measured: worst residual 4.64e-8 at 1 kHz, 2.22e-9 at 4 kHz (21×), against tolerances 6.5e-3
-    // and 1.7e-3 (1.23e-3 and 3.19e-4 without the sampled adaptation's power); all increases of
-    // ν_total together 2.4e-2 and 3.1e-3 of the largest kinetic error energy.
-    assert!(slow.worst_residual < 1.4e-7 && fast.worst_residual < 6.7e-9);
-    assert!(slow.worst_residual > 3.0 * fast.worst_residual);
+    // Measured: worst residual 3.54e-15 at 1 kHz, 1.41e-14 at 4 kHz, rounding (tolerances 6.5e-3 and
+    // 1.7e-3; integrating w against the exact Δν left 4.64e-8 and 2.22e-9); all increases of ν_total
+    // together 2.4e-2 and 3.1e-3 of the largest kinetic error energy.
+    assert!(slow.worst_residual < 5e-14 && fast.worst_residual < 5e-14);
+    // The sampled loop's inputs: measured hold 2.43e-3 and 4.81e-4 J (5.0×), sampled adaptation
+    // 2.46e-3 and 4.97e-4 J (5.0×).
+    assert!(slow.hold_energy > 3.0 * fast.hold_energy && fast.hold_energy > 0.0);
+    assert!(slow.adaptation_hold_energy > 3.0 * fast.adaptation_hold_energy);
     assert!(slow.cumulative_increase < 7.2e-2 && fast.cumulative_increase < 9.3e-3);
 }
 

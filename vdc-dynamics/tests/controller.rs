@@ -523,6 +523,7 @@ fn the_certificate_parameter_term_falls_as_the_torques_of_exact_and_estimated_mo
         // ν is quadratic in the estimates: the rate from steps of Δt and 2Δt, extrapolated to Δt → 0
         // (Richardson), leaves only rounding.
         let zero_forces = vec![SpatialVector::zeros(); truth.model().bodies().len()];
+        let zero_qdd = vec![0.0; n];
         let velocities = estimated.snapshot().velocities.clone();
         let quotient = |dt: f64| {
             let mut c = build(0.5);
@@ -536,8 +537,11 @@ fn the_certificate_parameter_term_falls_as_the_torques_of_exact_and_estimated_mo
                 robot: &truth,
                 q: &q,
                 qd: &qd,
+                qdd: &zero_qdd,
                 forces: &zero_forces,
                 velocities: &velocities,
+                accelerations: &zero_forces,
+                root_rotation: nalgebra::Matrix3::identity(),
                 external: &[],
                 implicit_friction: &[],
                 base_acceleration: None,

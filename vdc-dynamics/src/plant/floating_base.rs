@@ -389,10 +389,10 @@ impl Plant {
 
     /// [`Plant::cut_forces`] of the floating robot: the true cut forces from the floating-base inverse
     /// dynamics with the base acceleration of the last [`Plant::accelerations`].
-    pub(super) fn floating_cut_forces(
-        &mut self,
-        qdd: &[f64],
-    ) -> Result<PlantTruth<'_>, DynamicsError> {
+    pub(super) fn floating_cut_forces<'a>(
+        &'a mut self,
+        qdd: &'a [f64],
+    ) -> Result<PlantTruth<'a>, DynamicsError> {
         super::implicit_friction_terms(
             &self.robot,
             &self.qd,
@@ -423,8 +423,11 @@ impl Plant {
             robot: &self.robot,
             q: &self.q,
             qd: &self.qd,
+            qdd,
             forces: base.ws.forces(),
             velocities: base.ws.velocities(),
+            accelerations: base.ws.accelerations(),
+            root_rotation: state.pose.rotation,
             external: &[],
             implicit_friction: &self.implicit_friction,
             base_acceleration: Some(base.acceleration),
