@@ -174,6 +174,21 @@ mod tests {
         };
         assert!(narrow.validate().is_ok() && narrow.excludes_nominal());
         assert!(!rule.excludes_nominal());
+        // A bound at the nominal value itself still holds it; a lower bound above it does not.
+        let at_nominal = |lower_fraction, upper_fraction| BoundRule {
+            lower_fraction,
+            upper_fraction,
+            initial_fraction: 1.0,
+        };
+        assert!(!at_nominal(0.5, 1.0).excludes_nominal());
+        assert!(!at_nominal(1.0, 2.0).excludes_nominal());
+        assert!(!at_nominal(1.0, 1.0).excludes_nominal());
+        let above = BoundRule {
+            lower_fraction: 1.2,
+            upper_fraction: 2.0,
+            initial_fraction: 1.5,
+        };
+        assert!(above.validate().is_ok() && above.excludes_nominal());
     }
 
     #[test]

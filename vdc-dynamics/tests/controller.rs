@@ -1025,3 +1025,96 @@ fn an_overflowing_torque_is_an_error_naming_its_joint() {
     let e = c.set_adaptation_gain(len, 1.0).unwrap_err().to_string();
     assert!(e.contains(&format!("has {len} parameters")), "{e}");
 }
+
+/// A floating base as the controller is told of it. Its measured motion must be finite in every part
+/// (pose, velocity, acceleration); a free-floating base's acceleration estimate is the one it was given,
+/// and clearing the motion welds the base again. A free-flying base reports the gains it was given, its
+/// nominal parameters (the root link's: a 2.5 kg platform), the estimates its adaptation started from
+/// (`initial_fraction` of those), its adaptation signal and its pose errors: 5 cm along x and 0.1 rad
+/// about z from a target that holds still.
+#[test]
+fn the_base_is_what_the_controller_was_told() {
+    use vdc_dynamics::BaseGains;
+    use vdc_dynamics::floating::BaseState;
+    use vdc_dynamics::trajectory::RpyPoseTrajectory;
+    let model = RobotBuilder::new("floating")
+        .body(
+            "platform",
+            Inertial::new(2.5, [0.1, 0.0, 0.05], tensor(2.0)),
+        )
+        .body("arm", Inertial::new(0.8, [0.15, 0.02, 0.01], tensor(0.5)))
+        .revolute(
+            "shoulder",
+            "platform",
+            "arm",
+            JointSpec::new().xyz([0.1, 0.0, 0.2]).axis([0.0, 0.6, 0.8]),
+        )
+        .build()
+        .unwrap();
+    let robot = Robot::new(model).with_gravity([0.0; 3]).unwrap();
+    let n = robot.dof();
+    let mut c = controller(
+        &robot,
+        settings(distinct_gains(n), Parameterization::Zhu13, 0.5),
+    );
+    let base = BaseState {
+        pose: Transform::identity(),
+        velocity: SpatialVector::new(0.1, 0.0, 0.0, 0.0, 0.0, 0.2),
+    };
+    let a = SpatialVector::new(0.01, -0.02, 0.03, 0.1, 0.0, -0.1);
+    let mut bad_pose = base;
+    bad_pose.pose.translation.x = f64::NAN;
+    let mut bad_velocity = base;
+    bad_velocity.velocity[2] = f64::NAN;
+    let mut bad_acceleration = a;
+    bad_acceleration[4] = f64::INFINITY;
+    for (state, acceleration) in [(bad_pose, a), (bad_velocity, a), (base, bad_acceleration)] {
+        let message = c
+            .set_base_motion(&state, &acceleration)
+            .unwrap_err()
+            .to_string();
+        assert!(message.contains("base motion"), "{message}");
+    }
+    assert_eq!(c.base_acceleration_estimate(), None);
+    c.set_base_motion(&base, &a).unwrap();
+    assert_eq!(c.base_acceleration_estimate(), Some(a));
+    c.clear_base_motion();
+    assert_eq!(c.base_acceleration_estimate(), None);
+    assert!(c.base_control().is_none() && c.base_parameters().is_none());
+    assert!(c.base_gains().is_none() && c.base_adaptation_signal().is_none());
+    assert!(c.base_initial_parameters().is_none() && c.base_nominal_parameters().is_none());
+
+    let per_body = c.layout().per_body();
+    let gains = BaseGains {
+        lambda: 4.0,
+        k_body: [30.0, 31.0, 32.0, 3.0, 3.1, 3.2],
+        rho: vec![1.5; per_body],
+    };
+    let hold = |x: f64| Box::new(ConstantTrajectory(x)) as Box<dyn JointTrajectory>;
+    let target = RpyPoseTrajectory::new(
+        [hold(0.05), hold(0.0), hold(0.0)],
+        [hold(0.0), hold(0.0), hold(0.1)],
+    );
+    c.set_free_flying(Box::new(target), gains.clone()).unwrap();
+    c.set_base_motion(&base, &a).unwrap();
+    // A free-flying base's d/dt V_r is analytic: no estimate is used.
+    assert_eq!(c.base_acceleration_estimate(), None);
+    let mut tau = vec![0.0; n];
+    c.step(0.0, &[0.3], &[-0.2], &mut tau).unwrap();
+    assert_eq!(c.base_gains(), Some(&gains));
+    let mass = c.layout().mass(0) - c.layout().body(0).start;
+    let nominal = c.base_nominal_parameters().unwrap();
+    let initial = c.base_initial_parameters().unwrap();
+    assert_eq!((nominal.len(), initial.len()), (per_body, per_body));
+    assert_eq!(nominal[mass], 2.5);
+    for (start, nominal) in initial.iter().zip(nominal) {
+        assert!((start - 0.5 * nominal).abs() <= 1e-15 * nominal.abs());
+    }
+    assert_eq!(c.base_parameters().unwrap().estimate.len(), per_body);
+    let signal = c.base_adaptation_signal().unwrap();
+    assert_eq!(signal.len(), per_body);
+    assert!(signal.iter().any(|s| s.abs() > 1e-6), "{signal:?}");
+    let control = c.base_control().unwrap();
+    assert!((control.position_error - Vector3::new(0.05, 0.0, 0.0)).norm() < 1e-15);
+    assert!((control.angle_error - 0.1).abs() < 1e-12);
+}
