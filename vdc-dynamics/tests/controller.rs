@@ -781,6 +781,33 @@ fn zero_parameters_get_group_margins_and_actuators_a_floor_at_zero() {
         assert_eq!((e.lower[i], e.upper[i]), (-1e-3, 1e-3), "{i}");
     }
     assert_eq!((e.lower[0], e.upper[0]), (0.2, 20.0));
+    // A massless link on a joint with a rotor: its mass too gets the margin of 1e-3 kg.
+    let massless = RobotBuilder::new("massless")
+        .link("base")
+        .body("link", Inertial::point_mass(0.0, [0.0; 3]))
+        .revolute("j", "base", "link", JointSpec::new())
+        .build()
+        .unwrap();
+    let rotor = Actuator {
+        rotor_inertia: 0.5,
+        coulomb: 0.0,
+        viscous: 0.0,
+        coulomb_smoothing: 0.0,
+    };
+    let c = VdcController::new(
+        Robot::new(massless).with_actuators(rotor).unwrap(),
+        settings(
+            vec![JointGains::default()],
+            Parameterization::Physical10,
+            1.0,
+        ),
+        hold(),
+    )
+    .unwrap();
+    let e = c.parameters();
+    for i in 0..10 {
+        assert_eq!((e.lower[i], e.upper[i]), (-1e-3, 1e-3), "{i}");
+    }
 }
 
 /// The estimates move only between steps that advance in time, only in the adaptive mode, never past
@@ -1117,4 +1144,177 @@ fn the_base_is_what_the_controller_was_told() {
     let control = c.base_control().unwrap();
     assert!((control.position_error - Vector3::new(0.05, 0.0, 0.0)).norm() < 1e-15);
     assert!((control.angle_error - 0.1).abs() < 1e-12);
+}
+
+/// A free-floating base under gravity, turned and moving: on the joints' trajectory with exact
+/// estimates the torque is the floating-base inverse dynamics at the measured base motion plus the
+/// actuator law, whatever the gains (its required velocity is the measured one, so every velocity
+/// error vanishes). Gravity enters the first bodies' `d/dt V_r` through the base's attitude.
+#[test]
+fn on_the_trajectory_a_free_floating_base_s_torque_is_the_floating_inverse_dynamics() {
+    use vdc_dynamics::floating::{BaseState, FloatingWorkspace, floating_inverse_dynamics};
+    let robot = tree_robot();
+    let n = robot.dof();
+    let t = 0.37;
+    let d = desired(n, t);
+    let q: Vec<f64> = d.iter().map(|d| d.position).collect();
+    let qd: Vec<f64> = d.iter().map(|d| d.velocity).collect();
+    let qdd: Vec<f64> = d.iter().map(|d| d.acceleration).collect();
+    let turn = nalgebra::Rotation3::from_euler_angles(0.4, -0.3, 1.1).into_inner();
+    let base = BaseState {
+        pose: Transform::new(turn, Vector3::new(0.5, -0.2, 1.0)),
+        velocity: SpatialVector::new(0.2, -0.1, 0.05, 0.3, -0.2, 0.4),
+    };
+    let acceleration = SpatialVector::new(-0.4, 0.3, 0.2, 0.5, 0.1, -0.6);
+    let rigid = Robot::new(robot.model().clone())
+        .with_gravity(robot.gravity().into())
+        .unwrap();
+    let mut ws = FloatingWorkspace::new(&rigid);
+    let (mut wrench, mut expected) = (SpatialVector::zeros(), vec![0.0; n]);
+    floating_inverse_dynamics(
+        &rigid,
+        &mut ws,
+        &base,
+        &acceleration,
+        &q,
+        &qd,
+        &qdd,
+        &mut wrench,
+        &mut expected,
+    )
+    .unwrap();
+    for (j, e) in expected.iter_mut().enumerate() {
+        *e += actuator_effort(&robot.actuators()[j], qd[j], qdd[j]);
+    }
+    let scale = 1.0 + expected.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    for gains in [zero_gains(n), distinct_gains(n)] {
+        let mut c = controller(&robot, settings(gains, Parameterization::Zhu13, 1.0));
+        c.set_base_motion(&base, &acceleration).unwrap();
+        let mut tau = vec![0.0; n];
+        c.step(t, &q, &qd, &mut tau).unwrap();
+        for j in 0..n {
+            // Rounding only, as for the fixed base.
+            assert!(
+                (tau[j] - expected[j]).abs() <= 1e-13 * scale,
+                "joint {}: {} vs {}",
+                robot.model().joints()[j].name,
+                tau[j],
+                expected[j]
+            );
+        }
+    }
+}
+
+/// A free-flying base at rest on its desired pose, turned, under gravity: with exact estimates on the
+/// joints' trajectory its wrench command and the joint torques are the floating-base inverse dynamics'
+/// (base acceleration zero), gravity entering through the base's attitude. The acceleration reading is
+/// not used by a free-flying base: a wrong one is given.
+#[test]
+fn on_its_desired_pose_a_free_flying_base_commands_the_floating_inverse_dynamics() {
+    use vdc_dynamics::BaseGains;
+    use vdc_dynamics::floating::{BaseState, FloatingWorkspace, floating_inverse_dynamics};
+    use vdc_dynamics::trajectory::RpyPoseTrajectory;
+    let robot = tree_robot();
+    let n = robot.dof();
+    let t = 0.37;
+    let d = desired(n, t);
+    let q: Vec<f64> = d.iter().map(|d| d.position).collect();
+    let qd: Vec<f64> = d.iter().map(|d| d.velocity).collect();
+    let qdd: Vec<f64> = d.iter().map(|d| d.acceleration).collect();
+    let (roll, pitch, yaw) = (0.4, -0.3, 1.1);
+    let position = Vector3::new(0.5, -0.2, 1.0);
+    let turn = nalgebra::Rotation3::from_euler_angles(roll, pitch, yaw).into_inner();
+    let base = BaseState {
+        pose: Transform::new(turn, position),
+        velocity: SpatialVector::zeros(),
+    };
+    let rigid = Robot::new(robot.model().clone())
+        .with_gravity(robot.gravity().into())
+        .unwrap();
+    let mut ws = FloatingWorkspace::new(&rigid);
+    let (mut wrench, mut expected) = (SpatialVector::zeros(), vec![0.0; n]);
+    floating_inverse_dynamics(
+        &rigid,
+        &mut ws,
+        &base,
+        &SpatialVector::zeros(),
+        &q,
+        &qd,
+        &qdd,
+        &mut wrench,
+        &mut expected,
+    )
+    .unwrap();
+    for (j, e) in expected.iter_mut().enumerate() {
+        *e += actuator_effort(&robot.actuators()[j], qd[j], qdd[j]);
+    }
+    let hold = |x: f64| Box::new(ConstantTrajectory(x)) as Box<dyn JointTrajectory>;
+    let mut c = controller(
+        &robot,
+        settings(distinct_gains(n), Parameterization::Zhu13, 1.0),
+    );
+    let per_body = c.layout().per_body();
+    let target = RpyPoseTrajectory::new(
+        [hold(position.x), hold(position.y), hold(position.z)],
+        [hold(roll), hold(pitch), hold(yaw)],
+    );
+    let gains = BaseGains {
+        lambda: 3.0,
+        k_body: [10.0; 6],
+        rho: vec![1.0; per_body],
+    };
+    c.set_free_flying(Box::new(target), gains).unwrap();
+    c.set_base_motion(&base, &SpatialVector::from_element(7.0))
+        .unwrap();
+    let mut tau = vec![0.0; n];
+    c.step(t, &q, &qd, &mut tau).unwrap();
+    let command = c.base_wrench().unwrap();
+    let scale = 1.0 + wrench.norm() + expected.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    assert!(
+        (command - wrench).norm() <= 1e-13 * scale,
+        "{command} vs {wrench}"
+    );
+    for j in 0..n {
+        assert!(
+            (tau[j] - expected[j]).abs() <= 1e-13 * scale,
+            "joint {}: {} vs {}",
+            robot.model().joints()[j].name,
+            tau[j],
+            expected[j]
+        );
+    }
+    // The platform carries the arms' weight: a wrench of zero would prove nothing.
+    assert!(wrench.norm() > 1.0, "{wrench}");
+}
+
+/// Per-parameter adaptation gains: one per parameter, each finite and non-negative, or an error naming
+/// `adaptation_gains`; a valid set is taken as given.
+#[test]
+fn per_parameter_adaptation_gains_are_checked_and_taken() {
+    let robot = tree_robot();
+    let n = robot.dof();
+    let base = settings(distinct_gains(n), Parameterization::Zhu13, 0.5);
+    let total = controller(&robot, base.clone()).parameters().len();
+    let with = |rho: Vec<f64>| {
+        let mut s = base.clone();
+        s.adaptation_gains = Some(rho);
+        VdcController::new(robot.clone(), s, trajectories(n))
+    };
+    let short = with(vec![1.0; total - 1]).unwrap_err().to_string();
+    assert!(
+        short.contains("adaptation_gains") && short.contains(&format!("got {}", total - 1)),
+        "{short}"
+    );
+    for bad in [f64::NAN, f64::INFINITY, -0.5] {
+        let mut rho = vec![1.0; total];
+        rho[total / 2] = bad;
+        let message = with(rho).unwrap_err().to_string();
+        assert!(
+            message.contains("adaptation_gains") && message.contains("finite and non-negative"),
+            "{bad}: {message}"
+        );
+    }
+    let rho: Vec<f64> = (0..total).map(|i| 0.5 + 0.01 * i as f64).collect();
+    let c = with(rho.clone()).unwrap();
+    assert_eq!(c.parameters().rho, rho);
 }
