@@ -1696,6 +1696,65 @@ mod tests {
         );
     }
 
+    /// The kinetic rates the residual integrates, `eᵀ M ė` of a body and `I_m e_q ė_q` of a joint,
+    /// against a finite difference in time of the kinetic parts `½ eᵀ M e` and `½ I_m e_q²` along the
+    /// plant's motion under a held torque, with a controller told of another gravity than the plant's
+    /// (so the two folds differ) and off the trajectory (so every velocity error is non-zero).
+    #[test]
+    fn the_kinetic_rates_are_the_derivatives_of_the_kinetic_parts() {
+        let frictionless = Actuator {
+            rotor_inertia: 0.1,
+            coulomb: 0.0,
+            viscous: 0.0,
+            coulomb_smoothing: 0.01,
+        };
+        let truth = robot()
+            .with_actuators(frictionless)
+            .unwrap()
+            .with_gravity([0.0, 0.0, -9.81])
+            .unwrap();
+        let belief = truth.clone().with_gravity([0.3, -0.2, -4.0]).unwrap();
+        let mut frozen = settings(&truth);
+        frozen.adaptive = false;
+        let (t0, q0, qd0) = (0.2, [0.3, -0.4, 0.05], [0.5, -0.3, 0.2]);
+        // ν_i and the kinetic rates at (t, q, q̇) under `tau`, or under the law's torque when `None`.
+        let balance = |t: f64, q: &[f64], qd: &[f64], tau: Option<&[f64]>| {
+            let mut c = VdcController::new(belief.clone(), frozen.clone(), waves(&truth)).unwrap();
+            let mut law = vec![0.0; q.len()];
+            c.step(t, q, qd, &mut law).unwrap();
+            let tau = tau.map_or(law, <[f64]>::to_vec);
+            let mut plant = Plant::new(truth.clone(), q, qd).unwrap();
+            let mut qdd = vec![0.0; q.len()];
+            plant.accelerations(&tau, &mut qdd).unwrap();
+            let mut monitor = StabilityMonitor::new(&c, &truth);
+            monitor.observe(&c, &plant.cut_forces(&qdd).unwrap());
+            (
+                monitor.current.nu.clone(),
+                monitor.current.rate.clone(),
+                tau,
+            )
+        };
+        let (nu, rate, tau) = balance(t0, &q0, &qd0, None);
+        let moved = |h: f64| {
+            let mut plant = Plant::new(truth.clone(), &q0, &qd0).unwrap();
+            plant.advance(&tau, h, 1).unwrap();
+            balance(t0 + h, plant.q(), plant.qd(), Some(&tau)).0
+        };
+        let h = 1e-5;
+        let (one, two) = (moved(h), moved(2.0 * h));
+        let largest = rate.iter().fold(0.0f64, |m, r| m.max(r.abs()));
+        for (i, r) in rate.iter().enumerate() {
+            // Forward differences over h and 2h, extrapolated to h → 0 (Richardson, error h²).
+            let difference = 2.0 * (one[i] - nu[i]) / h - (two[i] - nu[i]) / (2.0 * h);
+            // Measured: 5.5e-8 of the largest rate at most (the extrapolation's h² term).
+            assert!(
+                (difference - r).abs() <= 2e-7 * largest,
+                "subsystem {i}: {difference} vs {r}"
+            );
+        }
+        assert!(rate.iter().all(|r| r.abs() > 1e-6), "{rate:?}");
+    }
+
     /// Exact estimates, frozen: the tracking error is the zero-order hold's alone, so every virtual power
     /// is of the hold's size, and the residual is rounding. The period's end under the held torque is
     /// where the hold's power is seen; without the implicit friction step's power the residual is that
