@@ -1176,7 +1176,7 @@ mod tests {
                 let end = |m: &mut StabilityMonitor, fed: &PlantTruth<'_>| {
                     m.observe_end_of_period(&controller, fed, &held)
                 };
-                let mut power = feed(
+                let power = feed(
                     &mut plant,
                     &mut monitor,
                     &held,
@@ -1184,13 +1184,12 @@ mod tests {
                     &mut corrupt,
                     end,
                 );
-                power.estimate = monitor.end.estimate;
                 closing = Some(power);
             }
             let start = |m: &mut StabilityMonitor, fed: &PlantTruth<'_>| {
                 trace.totals.push(m.observe(&controller, fed));
             };
-            let mut now = feed(
+            let now = feed(
                 &mut plant,
                 &mut monitor,
                 &tau,
@@ -1198,7 +1197,6 @@ mod tests {
                 &mut corrupt,
                 start,
             );
-            now.estimate = monitor.current.estimate;
             if k > 0 && ends {
                 let estimates = controller.parameters();
                 let power: f64 = (0..theta.len())
@@ -1253,6 +1251,41 @@ mod tests {
         estimate: f64,
     }
 
+    /// `Σ_b -e_bᵀ M_b δ_b` by its definition: `δ_b` the base acceleration's estimate error `â - a` seen
+    /// from body `b`, `[Rᵀ (δv + δω × p); Rᵀ δω]` with `(R, p)` the body's pose in the base frame composed
+    /// here from the placements (0 without a free-floating base).
+    fn estimate_power(controller: &VdcController, truth: &PlantTruth<'_>) -> f64 {
+        let (Some(estimate), Some(actual)) = (
+            controller.base_acceleration_estimate(),
+            truth.base_acceleration,
+        ) else {
+            return 0.0;
+        };
+        let error = estimate - actual;
+        let (dv, dw) = (error.fixed_rows::<3>(0), error.fixed_rows::<3>(3));
+        let snap = controller.snapshot();
+        let model = truth.robot.model();
+        let mut poses = vec![vdc_graph::Transform::identity(); model.bodies().len()];
+        let mut power = 0.0;
+        for joint in model.joints() {
+            let (child, parent) = (joint.child_body, joint.parent_body);
+            let (up, own) = (poses[parent], snap.placements[child]);
+            poses[child] = vdc_graph::Transform::new(
+                up.rotation * own.rotation,
+                up.translation + up.rotation * own.translation,
+            );
+            let (r, p) = (poses[child].rotation, poses[child].translation);
+            let linear = r.transpose() * (dv + dw.cross(&p));
+            let angular = r.transpose() * dw;
+            let delta = SpatialVector::new(
+                linear.x, linear.y, linear.z, angular.x, angular.y, angular.z,
+            );
+            let e = snap.velocities_r[child] - truth.velocities[child];
+            power -= e.dot(&truth.robot.inertias()[child].momentum(&delta));
+        }
+        power
+    }
+
     /// The plant's truth under `tau`, passed through `corrupt`, handed to the monitor by `observe`.
     fn feed(
         plant: &mut Plant,
@@ -1293,7 +1326,10 @@ mod tests {
         };
         observe(monitor, &fed);
         let snap = controller.snapshot();
-        let mut power = Power::default();
+        let mut power = Power {
+            estimate: estimate_power(controller, &fed),
+            ..Power::default()
+        };
         for j in 0..tau.len() {
             let e_q = snap.qd_r[j] - qd[j];
             power.hold += e_q * (snap.tau[j] - tau[j]);
@@ -2048,12 +2084,15 @@ mod tests {
 
     /// A free-floating base (zero gravity): the arms move it, the controller's filtered acceleration
     /// estimate lags the true one, and the error enters each body's balance as a known input whose
-    /// integral the report gives — the trapezoid of the balances' own values — and without which the
-    /// bodies' residuals would not hold.
+    /// integral the report gives — the trapezoid of its definition `-e_bᵀ M_b δ_b`, with `δ_b` the
+    /// estimate's error carried to the body here. It enters the kinetic rate and the bound alike (the
+    /// true `d/dt V_r` is the controller's less `δ_b`), so the residual stays rounding.
     #[test]
     fn a_free_floating_base_s_estimate_is_a_known_input() {
         let (report, trace) = run_with(1000.0, settings(&robot()), None, None, true, true, |_| {});
         assert!(report.holds, "{}", report.verdict());
+        // Measured: 3.6e-11 (body torso), the projection's term of an adaptive run.
+        assert!(report.worst_residual < 1e-10, "{report:?}");
         assert!(trace.estimate_energy.abs() > 1e-6, "{trace:?}");
         assert!(
             (report.base_estimate_energy - trace.estimate_energy).abs()
@@ -2134,6 +2173,8 @@ mod tests {
         assert!(thrust > 1.0, "{thrust}");
         assert!(report.hold_energy.abs() > 0.0);
         assert!(report.holds, "{}", report.verdict());
+        // Measured: 3.6e-15 (body torso), rounding.
+        assert!(report.worst_residual < 1e-13, "{report:?}");
         assert!(report.boundary_closed, "{}", report.boundary_mismatch);
     }
 
