@@ -1791,6 +1791,92 @@ mod tests {
         assert!(rate.iter().all(|r| r.abs() > 1e-6), "{rate:?}");
     }
 
+    /// The same for a free-flying base, one more subsystem: its kinetic rate `e₀ᵀ M₀ ė₀` against a
+    /// finite difference of `½ e₀ᵀ M₀ e₀` along the floating plant's motion under the held torques and
+    /// thrust, the base off its desired motion.
+    #[test]
+    fn a_free_flying_base_s_kinetic_rate_is_the_derivative_of_its_kinetic_part() {
+        use crate::floating::BaseState;
+        use crate::trajectory::RpyPoseTrajectory;
+        // A platform of its own mass (the tree's root link is massless) carrying one arm.
+        let model = RobotBuilder::new("platform")
+            .body(
+                "platform",
+                Inertial::solid_box(5.0, [0.02, -0.01, 0.03], [0.6, 0.5, 0.4]),
+            )
+            .body(
+                "arm",
+                Inertial::solid_box(1.0, [0.15, 0.0, 0.02], [0.3, 0.05, 0.05]),
+            )
+            .revolute(
+                "shoulder",
+                "platform",
+                "arm",
+                JointSpec::new().xyz([0.1, 0.0, 0.2]).axis([0.0, 0.6, 0.8]),
+            )
+            .build()
+            .unwrap();
+        let truth = Robot::new(model).with_gravity([0.0; 3]).unwrap();
+        let mut frozen = settings(&truth);
+        frozen.adaptive = false;
+        let swing = |a, w| Box::new(Swing(a, w)) as Box<dyn JointTrajectory>;
+        let start = BaseState {
+            pose: vdc_graph::Transform::identity(),
+            velocity: SpatialVector::new(0.05, -0.02, 0.01, 0.1, -0.05, 0.2),
+        };
+        let (t0, q0, qd0) = (0.2, [0.3], [0.5]);
+        // The base subsystem's ν and kinetic rate at the plant's state, under `held` (torques and
+        // thrust) or the law's when `None`.
+        let balance = |t: f64, plant: &mut Plant, held: Option<&(Vec<f64>, SpatialVector)>| {
+            let mut c = VdcController::new(truth.clone(), frozen.clone(), waves(&truth)).unwrap();
+            let path = RpyPoseTrajectory::new(
+                [swing(0.1, 2.0), swing(-0.05, 3.0), swing(0.08, 1.5)],
+                [swing(0.1, 2.5), swing(0.05, 1.0), swing(-0.1, 2.0)],
+            );
+            let parameters = c.layout().parameterization().len();
+            let gains = crate::controller::BaseGains {
+                lambda: 5.0,
+                k_body: [60.0, 60.0, 60.0, 6.0, 6.0, 6.0],
+                rho: vec![2.0; parameters],
+            };
+            c.set_free_flying(Box::new(path), gains).unwrap();
+            c.set_base_motion(&plant.base().unwrap(), &SpatialVector::zeros())
+                .unwrap();
+            let (q, qd) = (plant.q().to_vec(), plant.qd().to_vec());
+            let mut law = vec![0.0; q.len()];
+            c.step(t, &q, &qd, &mut law).unwrap();
+            let held = held.cloned().unwrap_or((law, c.base_wrench().unwrap()));
+            plant.set_base_wrench(&held.1).unwrap();
+            let mut qdd = vec![0.0; q.len()];
+            plant.accelerations(&held.0, &mut qdd).unwrap();
+            let mut monitor = StabilityMonitor::new(&c, &truth);
+            monitor.observe(&c, &plant.cut_forces(&qdd).unwrap());
+            let base = monitor.base.unwrap();
+            (monitor.current.nu[base], monitor.current.rate[base], held)
+        };
+        let fresh = || {
+            Plant::new(truth.clone(), &q0, &qd0)
+                .unwrap()
+                .with_floating_base(&start)
+                .unwrap()
+        };
+        let (nu, rate, held) = balance(t0, &mut fresh(), None);
+        let moved = |h: f64| {
+            let mut plant = fresh();
+            plant.set_base_wrench(&held.1).unwrap();
+            plant.advance(&held.0, h, 1).unwrap();
+            balance(t0 + h, &mut plant, Some(&held)).0
+        };
+        let h = 1e-5;
+        let difference = 2.0 * (moved(h) - nu) / h - (moved(2.0 * h) - nu) / (2.0 * h);
+        // Measured: 2.4e-8 relative (the extrapolation's h² term).
+        assert!(
+            (difference - rate).abs() <= 1e-7 * rate.abs(),
+            "{difference} vs {rate}"
+        );
+        assert!(rate.abs() > 1e-3 && nu > 0.0, "{rate} {nu}");
+    }
+
     /// Exact estimates, frozen: the tracking error is the zero-order hold's alone, so every virtual power
     /// is of the hold's size, and the residual is rounding. The period's end under the held torque is
     /// where the hold's power is seen; without the implicit friction step's power the residual is that
