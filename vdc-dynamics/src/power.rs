@@ -1793,7 +1793,9 @@ mod tests {
 
     /// The same for a free-flying base, one more subsystem: its kinetic rate `e₀ᵀ M₀ ė₀` against a
     /// finite difference of `½ e₀ᵀ M₀ e₀` along the floating plant's motion under the held torques and
-    /// thrust, the base off its desired motion.
+    /// thrust, the base off its desired motion; and at every state, its bound
+    /// `-e₀ᵀ K₀ e₀ + e₀ᵀ (F_r0 - F_0) - p(its child's cut)`, the thrusters' flow (in the hold's sum), the
+    /// kinetic energy, the gross power and the closure's scale by their definitions.
     #[test]
     fn a_free_flying_base_s_kinetic_rate_is_the_derivative_of_its_kinetic_part() {
         use crate::floating::BaseState;
@@ -1850,8 +1852,50 @@ mod tests {
             let mut qdd = vec![0.0; q.len()];
             plant.accelerations(&held.0, &mut qdd).unwrap();
             let mut monitor = StabilityMonitor::new(&c, &truth);
-            monitor.observe(&c, &plant.cut_forces(&qdd).unwrap());
+            let fed = plant.cut_forces(&qdd).unwrap();
+            monitor.observe(&c, &fed);
             let base = monitor.base.unwrap();
+            // The base's bound and its shares of the sums, by their definitions (one joint, on the base).
+            let (snap, b) = (c.snapshot(), &monitor.current);
+            let joint = &truth.model().joints()[0];
+            let (e0, e1) = (
+                snap.velocities_r[0] - fed.velocities[0],
+                snap.velocities_r[1] - fed.velocities[1],
+            );
+            let e_q = snap.qd_r[0] - fed.qd[0];
+            let (error0, error1) = (
+                snap.forces_r[0] - fed.forces[0],
+                snap.forces_r[1] - fed.forces[1],
+            );
+            let k0 = &c.base_gains().unwrap().k_body;
+            let k1 = &c.settings().gains[0];
+            let damping0: f64 = (0..6).map(|r| k0[r] * e0[r] * e0[r]).sum();
+            let damping1: f64 = (0..6).map(|r| k1.k_body[r] * e1[r] * e1[r]).sum();
+            let thrust = e0.dot(&error0);
+            let compiled = &truth.model().compiled_joints()[0];
+            let p_bottom = e1.dot(&error1);
+            let p_top = p_bottom - e_q * compiled.project(&error1);
+            let p_base = joint
+                .placement
+                .velocity_to_child(&e0)
+                .dot(&compiled.motion_at(fed.q[0]).force_to_parent(&error1));
+            let gross = damping1
+                + k1.k_joint * e_q * e_q
+                + 2.0 * p_bottom.abs()
+                + p_top.abs()
+                + p_base.abs()
+                + damping0
+                + thrust.abs();
+            let scale = (e1.norm() + e0.norm()) * (snap.forces_r[1].norm() + fed.forces[1].norm())
+                + e0.norm() * (snap.forces_r[0].norm() + fed.forces[0].norm());
+            let close = |x: f64, y: f64| (x - y).abs() <= 1e-12 * (x.abs() + y.abs());
+            assert!(close(b.bound[base], -damping0 + thrust - p_base), "{b:?}");
+            assert!(close(b.thrust, thrust) && close(b.hold, thrust), "{b:?}");
+            assert!(close(b.kinetic, b.nu.iter().sum()), "{b:?}");
+            assert!(
+                close(b.gross, gross) && close(b.closure_scale, scale),
+                "{b:?}"
+            );
             (monitor.current.nu[base], monitor.current.rate[base], held)
         };
         let fresh = || {
