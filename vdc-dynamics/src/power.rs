@@ -1793,7 +1793,8 @@ mod tests {
 
     /// The same for a free-flying base, one more subsystem: its kinetic rate `e₀ᵀ M₀ ė₀` against a
     /// finite difference of `½ e₀ᵀ M₀ e₀` along the floating plant's motion under the held torques and
-    /// thrust, the base off its desired motion; and at every state, its bound
+    /// thrust, the base off its desired motion and the controller told of another gravity; and at every
+    /// state, its bound
     /// `-e₀ᵀ K₀ e₀ + e₀ᵀ (F_r0 - F_0) - p(its child's cut)`, the thrusters' flow (in the hold's sum), the
     /// kinetic energy, the gross power and the closure's scale by their definitions.
     #[test]
@@ -1819,6 +1820,8 @@ mod tests {
             .build()
             .unwrap();
         let truth = Robot::new(model).with_gravity([0.0; 3]).unwrap();
+        // The controller believes in a gravity the plant does not have: the two folds differ at the base.
+        let belief = truth.clone().with_gravity([0.3, -0.2, -1.0]).unwrap();
         let mut frozen = settings(&truth);
         frozen.adaptive = false;
         let swing = |a, w| Box::new(Swing(a, w)) as Box<dyn JointTrajectory>;
@@ -1830,7 +1833,7 @@ mod tests {
         // The base subsystem's ν and kinetic rate at the plant's state, under `held` (torques and
         // thrust) or the law's when `None`.
         let balance = |t: f64, plant: &mut Plant, held: Option<&(Vec<f64>, SpatialVector)>| {
-            let mut c = VdcController::new(truth.clone(), frozen.clone(), waves(&truth)).unwrap();
+            let mut c = VdcController::new(belief.clone(), frozen.clone(), waves(&truth)).unwrap();
             let path = RpyPoseTrajectory::new(
                 [swing(0.1, 2.0), swing(-0.05, 3.0), swing(0.08, 1.5)],
                 [swing(0.1, 2.5), swing(0.05, 1.0), swing(-0.1, 2.0)],
