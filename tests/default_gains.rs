@@ -70,11 +70,10 @@ fn write_scenario(robot: &Path, adaptive_half: bool, tag: &str) -> PathBuf {
     path
 }
 
-/// Runs the scenario through the same path as `vdc simulate`; returns the worst tail error and its joint.
-fn run(path: &Path) -> (f64, String) {
+/// Runs the scenario through the same path as `vdc simulate`, with the certificate or without.
+fn simulate_scenario(path: &Path, certify: bool) -> SimulationSummary {
     let mut scenario = Scenario::load(path).unwrap_or_else(|e| panic!("{e}"));
-    scenario.simulation.certify = false;
-    let model = scenario.plant.model().clone();
+    scenario.simulation.certify = certify;
     let mut controller = VdcController::new(
         scenario.plant.clone(),
         scenario.controller.clone(),
@@ -90,13 +89,19 @@ fn run(path: &Path) -> (f64, String) {
     for payload in &scenario.payloads {
         plant.add_payload(payload.clone()).unwrap();
     }
-    let summary = simulate(
+    simulate(
         &mut plant,
         &mut controller,
         &scenario.simulation,
         &mut |_| {},
     )
-    .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
+/// The scenario's worst tail error and its joint, without the certificate.
+fn run(path: &Path) -> (f64, String) {
+    let summary = simulate_scenario(path, false);
+    let model = Scenario::load(path).unwrap().plant.model().clone();
     let (j, worst) = summary
         .joints
         .iter()
@@ -195,30 +200,8 @@ fn the_certificate_holds_to_rounding_under_stiff_friction() {
             text.replace("control_rate = 1000.0", "control_rate = 4000.0"),
         )
         .unwrap();
-        let [slow_report, fast_report] = [&slow, &fast].map(|path| {
-            let mut scenario = Scenario::load(path).unwrap_or_else(|e| panic!("{e}"));
-            scenario.simulation.certify = true;
-            let mut controller = VdcController::new(
-                scenario.plant.clone(),
-                scenario.controller.clone(),
-                std::mem::take(&mut scenario.trajectories),
-            )
-            .unwrap();
-            let mut plant = Plant::new(
-                scenario.plant.clone(),
-                &scenario.initial_q,
-                &scenario.initial_qd,
-            )
-            .unwrap();
-            let summary = simulate(
-                &mut plant,
-                &mut controller,
-                &scenario.simulation,
-                &mut |_| {},
-            )
-            .unwrap();
-            summary.stability.unwrap()
-        });
+        let [slow_report, fast_report] =
+            [&slow, &fast].map(|path| simulate_scenario(path, true).stability.unwrap());
         for r in [&slow_report, &fast_report] {
             assert!(r.holds, "{}", r.verdict());
             // Measured: 1.3e-15 and 4.3e-15 non-adaptive, 4.1e-15 and 2.0e-14 adaptive (worst

@@ -259,6 +259,61 @@ fn desired(n: usize, t: f64) -> Vec<DesiredState> {
     trajectories(n).iter().map(|tr| tr.evaluate(t)).collect()
 }
 
+/// The floating-base inverse dynamics of the rigid bodies (base wrench, joint torques) plus the actuator
+/// law.
+fn floating_inverse_dynamics_with_actuators(
+    robot: &Robot,
+    base: &vdc_dynamics::floating::BaseState,
+    acceleration: &SpatialVector,
+    q: &[f64],
+    qd: &[f64],
+    qdd: &[f64],
+) -> (SpatialVector, Vec<f64>) {
+    use vdc_dynamics::floating::{FloatingWorkspace, floating_inverse_dynamics};
+    let rigid = Robot::new(robot.model().clone())
+        .with_gravity(robot.gravity().into())
+        .unwrap();
+    let mut ws = FloatingWorkspace::new(&rigid);
+    let (mut wrench, mut tau) = (SpatialVector::zeros(), vec![0.0; robot.dof()]);
+    floating_inverse_dynamics(
+        &rigid,
+        &mut ws,
+        base,
+        acceleration,
+        q,
+        qd,
+        qdd,
+        &mut wrench,
+        &mut tau,
+    )
+    .unwrap();
+    for (j, t) in tau.iter_mut().enumerate() {
+        *t += actuator_effort(&robot.actuators()[j], qd[j], qdd[j]);
+    }
+    (wrench, tau)
+}
+
+/// Every joint's torque within `tolerance` of the expected one, the joint named when not.
+fn assert_torques(robot: &Robot, tau: &[f64], expected: &[f64], tolerance: f64) {
+    for (j, (ours, theirs)) in tau.iter().zip(expected).enumerate() {
+        assert!(
+            (ours - theirs).abs() <= tolerance,
+            "joint {}: {ours} vs {theirs}",
+            robot.model().joints()[j].name
+        );
+    }
+}
+
+/// Positions, velocities and accelerations on the trajectory at `t`.
+fn on_trajectory(n: usize, t: f64) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+    let d = desired(n, t);
+    (
+        d.iter().map(|d| d.position).collect(),
+        d.iter().map(|d| d.velocity).collect(),
+        d.iter().map(|d| d.acceleration).collect(),
+    )
+}
+
 /// On the trajectory with exact estimates, VDC is computed-torque control: `τ = ID(q, q̇, q̈_d) + I_m q̈_d
 /// + f(q̇)`, whatever the gains, since every velocity error vanishes.
 #[test]
@@ -266,10 +321,7 @@ fn on_the_trajectory_with_exact_estimates_the_torque_is_the_inverse_dynamics() {
     let robot = tree_robot();
     let n = robot.dof();
     let t = 0.37;
-    let d = desired(n, t);
-    let q: Vec<f64> = d.iter().map(|d| d.position).collect();
-    let qd: Vec<f64> = d.iter().map(|d| d.velocity).collect();
-    let qdd: Vec<f64> = d.iter().map(|d| d.acceleration).collect();
+    let (q, qd, qdd) = on_trajectory(n, t);
     let expected = inverse_dynamics_with_actuators(&robot, &q, &qd, &qdd);
     let scale = 1.0 + expected.iter().fold(0.0f64, |m, x| m.max(x.abs()));
     for parameterization in [Parameterization::Zhu13, Parameterization::Physical10] {
@@ -277,17 +329,9 @@ fn on_the_trajectory_with_exact_estimates_the_torque_is_the_inverse_dynamics() {
             let mut c = controller(&robot, settings(gains, parameterization, 1.0));
             let mut tau = vec![0.0; n];
             c.step(t, &q, &qd, &mut tau).unwrap();
-            for j in 0..n {
-                // Rounding only: measured 3e-17 relative to the largest effort, so 1e-14 (well inside the
-                // 1e-10 asked of it) still leaves room for a different order of the same sums.
-                assert!(
-                    (tau[j] - expected[j]).abs() <= 1e-14 * scale,
-                    "{parameterization:?} joint {}: {} vs {}",
-                    robot.model().joints()[j].name,
-                    tau[j],
-                    expected[j]
-                );
-            }
+            // Rounding only: measured 3e-17 relative to the largest effort, so 1e-14 (well inside the
+            // 1e-10 asked of it) still leaves room for a different order of the same sums.
+            assert_torques(&robot, &tau, &expected, 1e-14 * scale);
         }
     }
     // Every joint carries weight and inertia here: a test of sums that are zero proves nothing.
@@ -584,10 +628,7 @@ fn without_the_viscous_column_and_with_exact_signs_the_torque_is_still_the_inver
     }
     let n = robot.dof();
     let t = 1.1;
-    let d = desired(n, t);
-    let q: Vec<f64> = d.iter().map(|d| d.position).collect();
-    let qd: Vec<f64> = d.iter().map(|d| d.velocity).collect();
-    let qdd: Vec<f64> = d.iter().map(|d| d.acceleration).collect();
+    let (q, qd, qdd) = on_trajectory(n, t);
     let rigid = Robot::new(robot.model().clone())
         .with_gravity(robot.gravity().into())
         .unwrap();
@@ -1152,56 +1193,27 @@ fn the_base_is_what_the_controller_was_told() {
 /// error vanishes). Gravity enters the first bodies' `d/dt V_r` through the base's attitude.
 #[test]
 fn on_the_trajectory_a_free_floating_base_s_torque_is_the_floating_inverse_dynamics() {
-    use vdc_dynamics::floating::{BaseState, FloatingWorkspace, floating_inverse_dynamics};
+    use vdc_dynamics::floating::BaseState;
     let robot = tree_robot();
     let n = robot.dof();
     let t = 0.37;
-    let d = desired(n, t);
-    let q: Vec<f64> = d.iter().map(|d| d.position).collect();
-    let qd: Vec<f64> = d.iter().map(|d| d.velocity).collect();
-    let qdd: Vec<f64> = d.iter().map(|d| d.acceleration).collect();
+    let (q, qd, qdd) = on_trajectory(n, t);
     let turn = nalgebra::Rotation3::from_euler_angles(0.4, -0.3, 1.1).into_inner();
     let base = BaseState {
         pose: Transform::new(turn, Vector3::new(0.5, -0.2, 1.0)),
         velocity: SpatialVector::new(0.2, -0.1, 0.05, 0.3, -0.2, 0.4),
     };
     let acceleration = SpatialVector::new(-0.4, 0.3, 0.2, 0.5, 0.1, -0.6);
-    let rigid = Robot::new(robot.model().clone())
-        .with_gravity(robot.gravity().into())
-        .unwrap();
-    let mut ws = FloatingWorkspace::new(&rigid);
-    let (mut wrench, mut expected) = (SpatialVector::zeros(), vec![0.0; n]);
-    floating_inverse_dynamics(
-        &rigid,
-        &mut ws,
-        &base,
-        &acceleration,
-        &q,
-        &qd,
-        &qdd,
-        &mut wrench,
-        &mut expected,
-    )
-    .unwrap();
-    for (j, e) in expected.iter_mut().enumerate() {
-        *e += actuator_effort(&robot.actuators()[j], qd[j], qdd[j]);
-    }
+    let (_, expected) =
+        floating_inverse_dynamics_with_actuators(&robot, &base, &acceleration, &q, &qd, &qdd);
     let scale = 1.0 + expected.iter().fold(0.0f64, |m, x| m.max(x.abs()));
     for gains in [zero_gains(n), distinct_gains(n)] {
         let mut c = controller(&robot, settings(gains, Parameterization::Zhu13, 1.0));
         c.set_base_motion(&base, &acceleration).unwrap();
         let mut tau = vec![0.0; n];
         c.step(t, &q, &qd, &mut tau).unwrap();
-        for j in 0..n {
-            // Rounding only, as for the fixed base.
-            assert!(
-                (tau[j] - expected[j]).abs() <= 1e-13 * scale,
-                "joint {}: {} vs {}",
-                robot.model().joints()[j].name,
-                tau[j],
-                expected[j]
-            );
-        }
+        // Rounding only, as for the fixed base.
+        assert_torques(&robot, &tau, &expected, 1e-13 * scale);
     }
 }
 
@@ -1212,15 +1224,12 @@ fn on_the_trajectory_a_free_floating_base_s_torque_is_the_floating_inverse_dynam
 #[test]
 fn on_its_desired_pose_a_free_flying_base_commands_the_floating_inverse_dynamics() {
     use vdc_dynamics::BaseGains;
-    use vdc_dynamics::floating::{BaseState, FloatingWorkspace, floating_inverse_dynamics};
+    use vdc_dynamics::floating::BaseState;
     use vdc_dynamics::trajectory::RpyPoseTrajectory;
     let robot = tree_robot();
     let n = robot.dof();
     let t = 0.37;
-    let d = desired(n, t);
-    let q: Vec<f64> = d.iter().map(|d| d.position).collect();
-    let qd: Vec<f64> = d.iter().map(|d| d.velocity).collect();
-    let qdd: Vec<f64> = d.iter().map(|d| d.acceleration).collect();
+    let (q, qd, qdd) = on_trajectory(n, t);
     let (roll, pitch, yaw) = (0.4, -0.3, 1.1);
     let position = Vector3::new(0.5, -0.2, 1.0);
     let turn = nalgebra::Rotation3::from_euler_angles(roll, pitch, yaw).into_inner();
@@ -1228,26 +1237,14 @@ fn on_its_desired_pose_a_free_flying_base_commands_the_floating_inverse_dynamics
         pose: Transform::new(turn, position),
         velocity: SpatialVector::zeros(),
     };
-    let rigid = Robot::new(robot.model().clone())
-        .with_gravity(robot.gravity().into())
-        .unwrap();
-    let mut ws = FloatingWorkspace::new(&rigid);
-    let (mut wrench, mut expected) = (SpatialVector::zeros(), vec![0.0; n]);
-    floating_inverse_dynamics(
-        &rigid,
-        &mut ws,
+    let (wrench, expected) = floating_inverse_dynamics_with_actuators(
+        &robot,
         &base,
         &SpatialVector::zeros(),
         &q,
         &qd,
         &qdd,
-        &mut wrench,
-        &mut expected,
-    )
-    .unwrap();
-    for (j, e) in expected.iter_mut().enumerate() {
-        *e += actuator_effort(&robot.actuators()[j], qd[j], qdd[j]);
-    }
+    );
     let hold = |x: f64| Box::new(ConstantTrajectory(x)) as Box<dyn JointTrajectory>;
     let mut c = controller(
         &robot,
@@ -1274,15 +1271,7 @@ fn on_its_desired_pose_a_free_flying_base_commands_the_floating_inverse_dynamics
         (command - wrench).norm() <= 1e-13 * scale,
         "{command} vs {wrench}"
     );
-    for j in 0..n {
-        assert!(
-            (tau[j] - expected[j]).abs() <= 1e-13 * scale,
-            "joint {}: {} vs {}",
-            robot.model().joints()[j].name,
-            tau[j],
-            expected[j]
-        );
-    }
+    assert_torques(&robot, &tau, &expected, 1e-13 * scale);
     // The platform carries the arms' weight: a wrench of zero would prove nothing.
     assert!(wrench.norm() > 1.0, "{wrench}");
 }
