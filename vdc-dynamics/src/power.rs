@@ -1251,22 +1251,22 @@ mod tests {
         estimate: f64,
     }
 
-    /// `Σ_b -e_bᵀ M_b δ_b` by its definition: `δ_b` the base acceleration's estimate error `â - a` seen
+    /// `Σ_b -e_bᵀ M_b δ_b` and `Σ_b |e_bᵀ M_b δ_b|` (its share of the gross power) by their definitions: `δ_b` the base acceleration's estimate error `â - a` seen
     /// from body `b`, `[Rᵀ (δv + δω × p); Rᵀ δω]` with `(R, p)` the body's pose in the base frame composed
     /// here from the placements (0 without a free-floating base).
-    fn estimate_power(controller: &VdcController, truth: &PlantTruth<'_>) -> f64 {
+    fn estimate_power(controller: &VdcController, truth: &PlantTruth<'_>) -> (f64, f64) {
         let (Some(estimate), Some(actual)) = (
             controller.base_acceleration_estimate(),
             truth.base_acceleration,
         ) else {
-            return 0.0;
+            return (0.0, 0.0);
         };
         let error = estimate - actual;
         let (dv, dw) = (error.fixed_rows::<3>(0), error.fixed_rows::<3>(3));
         let snap = controller.snapshot();
         let model = truth.robot.model();
         let mut poses = vec![vdc_graph::Transform::identity(); model.bodies().len()];
-        let mut power = 0.0;
+        let (mut power, mut gross) = (0.0, 0.0);
         for joint in model.joints() {
             let (child, parent) = (joint.child_body, joint.parent_body);
             let (up, own) = (poses[parent], snap.placements[child]);
@@ -1281,9 +1281,11 @@ mod tests {
                 linear.x, linear.y, linear.z, angular.x, angular.y, angular.z,
             );
             let e = snap.velocities_r[child] - truth.velocities[child];
-            power -= e.dot(&truth.robot.inertias()[child].momentum(&delta));
+            let p = -e.dot(&truth.robot.inertias()[child].momentum(&delta));
+            power += p;
+            gross += p.abs();
         }
-        power
+        (power, gross)
     }
 
     /// The plant's truth under `tau`, passed through `corrupt`, handed to the monitor by `observe`.
@@ -1325,9 +1327,28 @@ mod tests {
             base_acceleration,
         };
         observe(monitor, &fed);
+        let (estimate, estimate_gross) = estimate_power(controller, &fed);
+        if estimate_gross > 0.0 {
+            // The estimate's share of the gross power: the balance with the base's true acceleration
+            // hidden (no estimate term) against the balance that has it.
+            let mut probe = monitor.clone();
+            let blind = PlantTruth {
+                base_acceleration: None,
+                ..fed
+            };
+            let subsystems = probe.names.len();
+            let (mut seen, mut hidden) = (Balance::new(subsystems), Balance::new(subsystems));
+            probe.balance_into(&mut seen, controller, &fed, None);
+            probe.balance_into(&mut hidden, controller, &blind, None);
+            let share = seen.gross - hidden.gross;
+            assert!(
+                (share - estimate_gross).abs() <= 1e-12 * seen.gross,
+                "{share} vs {estimate_gross}"
+            );
+        }
         let snap = controller.snapshot();
         let mut power = Power {
-            estimate: estimate_power(controller, &fed),
+            estimate,
             ..Power::default()
         };
         for j in 0..tau.len() {
