@@ -528,8 +528,8 @@ impl Plant {
 
     /// The plant's truth now, for the accelerations `qdd` it has under the applied torque: the true cut
     /// forces `^{B}F` (what each joint exerts on its body, from the true robot's inverse dynamics, external
-    /// loads included), the body velocities, the external wrenches, and the true robot they belong to.
-    /// Unmeasurable on hardware; the stability certificate uses them.
+    /// loads included), the body velocities and accelerations of that pass, the external wrenches, and the
+    /// true robot they belong to. Unmeasurable on hardware; the stability certificate uses them.
     pub fn cut_forces<'a>(&'a mut self, qdd: &'a [f64]) -> Result<PlantTruth<'a>, DynamicsError> {
         if self.floating.is_some() {
             return self.floating_cut_forces(qdd);
