@@ -125,7 +125,10 @@ impl ProjectedEstimates {
         self.estimate.is_empty()
     }
 
-    /// One P-function step of length `dt` driven by `s`.
+    /// One P-function step of length `dt` driven by `s`. A non-finite step stays non-finite (the
+    /// comparisons pass NaN through), for the step's own check to name; the projection is written as
+    /// two selections rather than `f64::clamp`, whose check of its bounds on every call keeps the
+    /// loop from being vectorized.
     pub fn update(&mut self, s: &[f64], dt: f64) {
         for (((theta, &s), (&lo, &hi)), &rho) in self
             .estimate
@@ -134,7 +137,14 @@ impl ProjectedEstimates {
             .zip(self.lower.iter().zip(&self.upper))
             .zip(&self.rho)
         {
-            *theta = (*theta + dt * rho * s).clamp(lo, hi);
+            let moved = *theta + dt * rho * s;
+            *theta = if moved < lo {
+                lo
+            } else if moved > hi {
+                hi
+            } else {
+                moved
+            };
         }
     }
 }
@@ -201,6 +211,13 @@ mod tests {
         assert_eq!(p.estimate[0], 2.0);
         p.update(&[-0.01], 1.0);
         assert!((p.estimate[0] - 1.9).abs() < 1e-12);
+        // The lower bound, exactly; a non-finite step stays non-finite (never quietly a bound).
+        p.update(&[-1.0], 1.0);
+        assert_eq!(p.estimate[0], 0.5);
+        p.update(&[0.02], 1.0);
+        assert!((p.estimate[0] - 0.7).abs() < 1e-12);
+        p.update(&[f64::NAN], 1.0);
+        assert!(p.estimate[0].is_nan());
     }
 
     #[test]

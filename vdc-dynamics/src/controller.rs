@@ -32,7 +32,9 @@ use crate::external::{ExternalLoad, ExternalWrenches};
 use crate::inverse_dynamics::{all_finite, check_joint_values};
 use crate::parameters::ParameterLayout;
 pub use crate::parameters::Parameterization;
-use crate::rigid_body::{physical_force_and_signal, zhu_force_and_signal};
+use crate::rigid_body::{
+    physical_force, physical_force_and_signal, zhu_force, zhu_force_and_signal,
+};
 use crate::robot::Robot;
 use crate::task_space::{JointOutputs, Task, TaskSpace};
 use crate::trajectory::{DesiredState, JointTrajectory};
@@ -367,7 +369,8 @@ impl VdcController {
 
     /// The adaptation signal of the last step, in [`VdcController::layout`]'s order: `s = Yᵀ (V_r - V)` of
     /// every body and `Y_aᵀ e_q` of every actuator, at the measured state of that step. The next step's
-    /// P-function update holds it over the period between them, `θ̂ ← P(θ̂ + ρ s Δt)`.
+    /// P-function update holds it over the period between them, `θ̂ ← P(θ̂ + ρ s Δt)`. A controller that
+    /// does not adapt computes no signal: it stays zero.
     pub fn adaptation_signal(&self) -> &[f64] {
         &self.s
     }
@@ -517,6 +520,7 @@ impl VdcController {
             layout,
             estimates: theta,
             signals: &mut self.s,
+            adaptive: self.settings.adaptive,
             known,
             forces_r: &mut snap.forces_r,
             base,
@@ -543,6 +547,7 @@ impl VdcController {
         }
 
         // Joint (actuator) control and its adaptation signal.
+        let adaptive = self.settings.adaptive;
         for j in 0..n {
             let error = snap.qd_r[j] - qd[j];
             let mut regressor = [0.0; 3];
@@ -552,7 +557,9 @@ impl VdcController {
             let mut feedforward = 0.0;
             for (c, i) in layout.actuator(j).enumerate() {
                 feedforward += regressor[c] * theta[i];
-                self.s[i] = regressor[c] * error;
+                if adaptive {
+                    self.s[i] = regressor[c] * error;
+                }
             }
             tau[j] = feedforward + self.settings.gains[j].k_joint * error + snap.tau_ar[j];
         }
@@ -679,8 +686,9 @@ struct RequiredForces<'a> {
     layout: ParameterLayout,
     /// Every parameter's estimate.
     estimates: &'a [f64],
-    /// Every parameter's signal, in the same order.
+    /// Every parameter's signal, in the same order (written only when the controller adapts).
     signals: &'a mut [f64],
+    adaptive: bool,
     known: Option<&'a [SpatialVector]>,
     forces_r: &'a mut [SpatialVector],
     /// A free-flying base's gains, estimates and signals.
@@ -712,13 +720,14 @@ fn root_motion(robot: &Robot, base: &Option<BaseMotion>) -> Root {
     }
 }
 
-/// `Y θ̂ + K (V_r - V)` of one body, writing its signal `s = Yᵀ (V_r - V)`.
+/// `Y θ̂ + K (V_r - V)` of one body, writing its signal `s = Yᵀ (V_r - V)` when it is adapted (`s` is
+/// `None` otherwise: a fixed estimate needs no signal, and leaving it out saves 40 % of the product).
 #[inline(always)]
 fn body_force(
     parameterization: Parameterization,
     k: &[f64; 6],
     estimate: &[f64],
-    s: &mut [f64],
+    s: Option<&mut [f64]>,
     motion: [&SpatialVector; 3],
 ) -> SpatialVector {
     let [v, v_r, a_r] = motion;
@@ -731,9 +740,15 @@ fn body_force(
         k[4] * error[4],
         k[5] * error[5],
     );
-    let model_force = match parameterization {
-        Parameterization::Zhu13 => zhu_force_and_signal(&angular(v), v_r, a_r, estimate, &error, s),
-        Parameterization::Physical10 => physical_force_and_signal(v, v_r, a_r, estimate, &error, s),
+    let model_force = match (parameterization, s) {
+        (Parameterization::Zhu13, Some(s)) => {
+            zhu_force_and_signal(&angular(v), v_r, a_r, estimate, &error, s)
+        }
+        (Parameterization::Zhu13, None) => zhu_force(&angular(v), v_r, a_r, estimate),
+        (Parameterization::Physical10, Some(s)) => {
+            physical_force_and_signal(v, v_r, a_r, estimate, &error, s)
+        }
+        (Parameterization::Physical10, None) => physical_force(v, v_r, a_r, estimate),
     };
     model_force + damping
 }
@@ -746,17 +761,12 @@ impl BodyVisitor for RequiredForces<'_> {
         if b > 0 {
             let range = self.layout.body(b - 1);
             let estimate = &self.estimates[range.clone()];
-            let s = &mut self.signals[range];
+            let s = self.adaptive.then(|| &mut self.signals[range]);
             let k = &self.gains[b - 1].k_body;
             force = body_force(parameterization, k, estimate, s, [v, v_r, a_r]);
         } else if let Some(base) = self.base.as_mut() {
-            force = body_force(
-                parameterization,
-                base.k,
-                base.estimate,
-                base.signals,
-                [v, v_r, a_r],
-            );
+            let s = self.adaptive.then_some(&mut *base.signals);
+            force = body_force(parameterization, base.k, base.estimate, s, [v, v_r, a_r]);
         }
         if let Some(known) = self.known {
             force -= known[b];

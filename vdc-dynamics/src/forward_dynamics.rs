@@ -14,8 +14,7 @@ use vdc_graph::specialized;
 use crate::actuator::Actuator;
 use crate::error::DynamicsError;
 use crate::inverse_dynamics::{
-    DynamicsWorkspace, check_joint_values, check_output, friction, friction_slope,
-    root_acceleration,
+    DynamicsWorkspace, check_joint_values, check_output, friction_and_slope, root_acceleration,
 };
 use crate::rigid_body::RigidBodyInertia;
 use crate::robot::Robot;
@@ -243,13 +242,14 @@ fn inward<const C: u8>(
     let ia = &mut from_b[0];
     let u = ia.mul_subspace(class, joint);
     let mut d = joint.project_as(class, &u) + actuator.rotor_inertia;
+    let (friction, slope) = friction_and_slope(actuator, qd);
     if h > 0.0 {
-        d += h * friction_slope(actuator, qd);
+        d += h * slope;
     }
     if d <= 0.0 || !d.is_finite() {
         return d;
     }
-    let residual = tau - friction(actuator, qd) - joint.project_as(class, &ws.bias[b]);
+    let residual = tau - friction - joint.project_as(class, &ws.bias[b]);
     ws.inertia_axis[b] = u;
     ws.joint_inertia[j] = d;
     ws.joint_residual[j] = residual;

@@ -174,19 +174,7 @@ pub(crate) fn check_joint_values(
 /// The exact `sign` law contributes only `b` (its secant is unbounded at rest).
 #[inline]
 pub(crate) fn friction_slope(actuator: &Actuator, qd: f64) -> f64 {
-    if actuator.coulomb == 0.0 || actuator.coulomb_smoothing <= 0.0 {
-        return actuator.viscous;
-    }
-    let x = qd / actuator.coulomb_smoothing;
-    // tanh(x)/x, with its series 1 - x²/3 near 0.
-    let shape_over_x = if x.abs() < 1e-4 {
-        1.0 - x * x / 3.0
-    } else if x.abs() >= 20.0 {
-        1.0 / x.abs()
-    } else {
-        x.tanh() / x
-    };
-    actuator.viscous + actuator.coulomb / actuator.coulomb_smoothing * shape_over_x
+    friction_and_slope(actuator, qd).1
 }
 
 /// Friction torque `k_c σ(q̇) + b q̇`, skipping the Coulomb shape when there is no Coulomb friction, and
@@ -194,20 +182,40 @@ pub(crate) fn friction_slope(actuator: &Actuator, qd: f64) -> f64 {
 /// exactly ±1 in double precision.
 #[inline]
 pub(crate) fn friction(actuator: &Actuator, qd: f64) -> f64 {
+    friction_and_slope(actuator, qd).0
+}
+
+/// [`friction`] and [`friction_slope`] together, from one `tanh`: the implicit friction step needs both
+/// at every joint of every articulated-body pass, and `tanh` is most of their cost.
+#[inline]
+pub(crate) fn friction_and_slope(actuator: &Actuator, qd: f64) -> (f64, f64) {
     if actuator.coulomb == 0.0 {
-        return actuator.viscous * qd;
+        return (actuator.viscous * qd, actuator.viscous);
     }
-    let shape = if actuator.coulomb_smoothing > 0.0 {
-        let x = qd / actuator.coulomb_smoothing;
-        if x.abs() >= 20.0 {
-            1.0f64.copysign(x)
-        } else {
-            x.tanh()
-        }
+    if actuator.coulomb_smoothing <= 0.0 {
+        let shape = actuator.coulomb_shape(qd);
+        return (
+            actuator.coulomb * shape + actuator.viscous * qd,
+            actuator.viscous,
+        );
+    }
+    let x = qd / actuator.coulomb_smoothing;
+    let (shape, shape_over_x) = if x.abs() >= 20.0 {
+        (1.0f64.copysign(x), 1.0 / x.abs())
     } else {
-        actuator.coulomb_shape(qd)
+        let shape = x.tanh();
+        // tanh(x)/x, with its series 1 - x²/3 near 0.
+        let over_x = if x.abs() < 1e-4 {
+            1.0 - x * x / 3.0
+        } else {
+            shape / x
+        };
+        (shape, over_x)
     };
-    actuator.coulomb * shape + actuator.viscous * qd
+    (
+        actuator.coulomb * shape + actuator.viscous * qd,
+        actuator.viscous + actuator.coulomb / actuator.coulomb_smoothing * shape_over_x,
+    )
 }
 
 /// Joint efforts `τ` (N·m or N) for positions `q`, velocities `qd` and accelerations `qdd`, including
@@ -361,6 +369,26 @@ mod tests {
             let qd = i as f64 * 0.0013;
             assert_eq!(friction(&actuator, qd), actuator.friction(qd), "{qd}");
             assert_eq!(friction(&exact, qd), exact.friction(qd), "{qd}");
+        }
+        // The secant slope f(q̇)/q̇, written out: b + k_c tanh(q̇/ε)/q̇, k_c/ε + b at rest, and b alone for
+        // the exact sign law; over the same speeds, from rest through the saturated range.
+        for i in -400..=400 {
+            let qd = i as f64 * 0.0013;
+            let expected = if qd == 0.0 {
+                actuator.viscous + actuator.coulomb / actuator.coulomb_smoothing
+            } else {
+                actuator.viscous + actuator.coulomb * (qd / actuator.coulomb_smoothing).tanh() / qd
+            };
+            let slope = friction_slope(&actuator, qd);
+            assert!(
+                (slope - expected).abs() <= 1e-12 * expected,
+                "{qd}: {slope} vs {expected}"
+            );
+            assert_eq!(friction_slope(&exact, qd), exact.viscous, "{qd}");
+            assert_eq!(
+                friction_and_slope(&actuator, qd),
+                (friction(&actuator, qd), slope)
+            );
         }
         assert!(all_finite(&[1.0, -2.0, 0.0, 3.0, 4.0]));
         assert!(!all_finite(&[1.0, -2.0, 0.0, 3.0, f64::NAN]));

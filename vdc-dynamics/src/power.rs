@@ -80,6 +80,7 @@
 use nalgebra::Matrix3;
 use vdc_graph::spatial::{SpatialVector, spatial};
 
+use crate::adaptation::ProjectedEstimates;
 use crate::controller::VdcController;
 use crate::external::ExternalWrenches;
 pub use crate::parameters::{
@@ -533,9 +534,14 @@ impl StabilityMonitor {
         let mut current = std::mem::take(&mut self.current);
         self.balance_into(&mut current, controller, truth, None);
         self.current = current;
-        let signals = controller.adaptation_signal().iter();
-        let base = controller.base_adaptation_signal().into_iter().flatten();
-        for (held, s) in self.held_signal.iter_mut().zip(signals.chain(base)) {
+        let signals = controller.adaptation_signal();
+        let split = signals.len().min(self.held_signal.len());
+        let (own, base) = self.held_signal.split_at_mut(split);
+        own.copy_from_slice(&signals[..own.len()]);
+        for (held, s) in base
+            .iter_mut()
+            .zip(controller.base_adaptation_signal().unwrap_or(&[]))
+        {
             *held = *s;
         }
         let nu = self.current.total();
@@ -627,20 +633,15 @@ impl StabilityMonitor {
         // Parameter-error terms Σ (θ - θ̂)²/(2ρ), each in its subsystem; a frozen (ρ = 0) or non-adapted
         // estimate has none, and its error acts as a disturbance the residual sees.
         if controller.settings().adaptive {
-            let estimates = controller.parameters();
-            let base = controller.base_parameters();
-            let rho = estimates.rho.iter().chain(base.iter().flat_map(|e| &e.rho));
-            let estimate = (estimates.estimate.iter()).chain(base.iter().flat_map(|e| &e.estimate));
-            for (k, (theta, (rho, estimate))) in self
-                .true_parameters
-                .iter()
-                .zip(rho.zip(estimate))
-                .enumerate()
-            {
-                if *rho > 0.0 {
-                    let term = (theta - estimate).powi(2) / (2.0 * rho);
-                    b.nu[self.owner[k]] += term;
-                    b.parameter_terms[self.owner[k]] += term;
+            for segment in parameter_segments(controller, &self.true_parameters, &self.owner) {
+                for (k, &theta) in segment.theta.iter().enumerate() {
+                    let rho = segment.rho[k];
+                    if rho > 0.0 {
+                        let term = (theta - segment.estimate[k]).powi(2) / (2.0 * rho);
+                        let owner = segment.owner[k];
+                        b.nu[owner] += term;
+                        b.parameter_terms[owner] += term;
+                    }
                 }
             }
             // The end of a period: the estimates moved by the signal held since its start, the theorem's
@@ -738,20 +739,17 @@ impl StabilityMonitor {
     /// gross power: the residuals' scale is the loop's virtual powers, and where there are none (no
     /// velocity errors) a change of the parameter terms stays a residual without measure.
     fn adaptation_hold_into(&self, b: &mut Balance, controller: &VdcController) {
-        let estimates = controller.parameters();
-        let base = controller.base_parameters();
-        let rho = estimates.rho.iter().chain(base.iter().flat_map(|e| &e.rho));
-        let estimate = (estimates.estimate.iter()).chain(base.iter().flat_map(|e| &e.estimate));
-        let signals = controller.adaptation_signal().iter();
-        let signal = signals.chain(controller.base_adaptation_signal().into_iter().flatten());
-        let parameters = self.true_parameters.iter().zip(&self.held_signal);
-        for (k, ((theta, held), ((rho, estimate), s))) in
-            parameters.zip(rho.zip(estimate).zip(signal)).enumerate()
-        {
-            if *rho > 0.0 {
-                let power = (theta - estimate) * (s - held);
-                b.bound[self.owner[k]] += power;
-                b.adaptation_hold += power;
+        let segments = parameter_segments(controller, &self.true_parameters, &self.owner);
+        let mut start = 0;
+        for segment in segments {
+            let held = &self.held_signal[start..start + segment.theta.len()];
+            start += segment.theta.len();
+            for (k, &theta) in segment.theta.iter().enumerate() {
+                if segment.rho[k] > 0.0 {
+                    let power = (theta - segment.estimate[k]) * (segment.signal[k] - held[k]);
+                    b.bound[segment.owner[k]] += power;
+                    b.adaptation_hold += power;
+                }
             }
         }
     }
@@ -967,6 +965,69 @@ fn estimate_bounds(controller: &VdcController) -> (Vec<f64>, Vec<f64>) {
         upper.extend_from_slice(&base.upper);
     }
     (lower, upper)
+}
+
+/// One run of adapted parameters as the certificate reads them: the controller's own (its bodies and
+/// joints), then a free-flying base's, each with its true values, estimates, gains, signals and the
+/// subsystem every parameter belongs to.
+struct ParameterSegment<'a> {
+    theta: &'a [f64],
+    estimate: &'a [f64],
+    rho: &'a [f64],
+    signal: &'a [f64],
+    owner: &'a [usize],
+}
+
+/// The controller's parameters and, when its base is free-flying, the base's: two plain runs of
+/// slices, so that the loops over them stay simple indexed loops (a chained iterator over the two
+/// costs several times the arithmetic).
+fn parameter_segments<'a>(
+    controller: &'a VdcController,
+    true_parameters: &'a [f64],
+    owner: &'a [usize],
+) -> impl Iterator<Item = ParameterSegment<'a>> {
+    // Each run as long as the shortest of its slices, as a zip of them would be.
+    let segment = |theta: &'a [f64],
+                   estimates: &'a ProjectedEstimates,
+                   signal: &'a [f64],
+                   owner: &'a [usize]| {
+        let n = [
+            theta.len(),
+            estimates.estimate.len(),
+            estimates.rho.len(),
+            signal.len(),
+            owner.len(),
+        ]
+        .into_iter()
+        .min()
+        .unwrap_or(0);
+        ParameterSegment {
+            theta: &theta[..n],
+            estimate: &estimates.estimate[..n],
+            rho: &estimates.rho[..n],
+            signal: &signal[..n],
+            owner: &owner[..n],
+        }
+    };
+    let own = segment(
+        true_parameters,
+        controller.parameters(),
+        controller.adaptation_signal(),
+        owner,
+    );
+    let n = own.theta.len();
+    let base = controller
+        .base_parameters()
+        .zip(controller.base_adaptation_signal())
+        .map(move |(base, signal)| {
+            segment(
+                &true_parameters[n..],
+                base,
+                signal,
+                &owner[n.min(owner.len())..],
+            )
+        });
+    std::iter::once(own).chain(base)
 }
 
 #[cfg(test)]

@@ -264,7 +264,7 @@ pub fn zhu_regressor(
 /// ```
 ///
 /// `theta` and `s` hold the 13 parameters and signals of one body.
-#[inline]
+#[inline(always)]
 pub fn zhu_force_and_signal(
     omega: &Vector3<f64>,
     x: &SpatialVector,
@@ -273,12 +273,22 @@ pub fn zhu_force_and_signal(
     error: &SpatialVector,
     s: &mut [f64],
 ) -> SpatialVector {
+    zhu_signal(omega, x, x_dot, error, s);
+    zhu_force(omega, x, x_dot, theta)
+}
+
+/// `Y θ` of [`zhu_force_and_signal`] alone, for a controller that does not adapt.
+#[inline(always)]
+pub fn zhu_force(
+    omega: &Vector3<f64>,
+    x: &SpatialVector,
+    x_dot: &SpatialVector,
+    theta: &[f64],
+) -> SpatialVector {
     let theta: &[f64; ZHU_PARAMETERS] = theta.try_into().expect("13 parameters");
-    let s: &mut [f64; ZHU_PARAMETERS] = s.try_into().expect("13 signals");
     let w = omega;
     let (xv, xw) = (linear(x), angular(x));
     let (av, alpha) = (linear(x_dot), angular(x_dot));
-    let (ev, ew) = (linear(error), angular(error));
     let a = av + w.cross(&xv);
     let m = theta[0];
     let h = Vector3::new(theta[1], theta[2], theta[3]);
@@ -286,8 +296,6 @@ pub fn zhu_force_and_signal(
     let (qxy, qxz, qyz) = (theta[7], theta[8], theta[9]);
     let (jx, jy, jz) = (theta[10], theta[11], theta[12]);
     let w_x_xw = w.cross(&xw);
-
-    // The force.
     let f = a * m - h.cross(&alpha) - w.cross(&h.cross(&xw));
     let trace = qxx + qyy + qzz;
     let inertia_alpha = Vector3::new(
@@ -303,8 +311,25 @@ pub fn zhu_force_and_signal(
     let j_xw = Vector3::new(jx * xw.x, jy * xw.y, jz * xw.z);
     let j_w_x_xw = Vector3::new(jx * w_x_xw.x, jy * w_x_xw.y, jz * w_x_xw.z);
     let n = h.cross(&a) + inertia_alpha + q_w.cross(&xw) + w.cross(&j_xw) + j_w_x_xw;
+    spatial(&f, &n)
+}
 
-    // The signal, column by column of Yᵀ e.
+/// `s = Yᵀ e` of [`zhu_force_and_signal`] alone, column by column of Zhu's regressor.
+#[inline(always)]
+pub fn zhu_signal(
+    omega: &Vector3<f64>,
+    x: &SpatialVector,
+    x_dot: &SpatialVector,
+    error: &SpatialVector,
+    s: &mut [f64],
+) {
+    let s: &mut [f64; ZHU_PARAMETERS] = s.try_into().expect("13 signals");
+    let w = omega;
+    let (xv, xw) = (linear(x), angular(x));
+    let (av, alpha) = (linear(x_dot), angular(x_dot));
+    let (ev, ew) = (linear(error), angular(error));
+    let a = av + w.cross(&xv);
+    let w_x_xw = w.cross(&xw);
     s[0] = a.dot(&ev);
     let first = ev.cross(&alpha) - xw.cross(&ev.cross(w)) + a.cross(&ew);
     s[1] = first.x;
@@ -322,14 +347,13 @@ pub fn zhu_force_and_signal(
     s[10] = ew.x * (alpha.x + w_x_xw.x) + xw.x * ew_x_w.x;
     s[11] = ew.y * (alpha.y + w_x_xw.y) + xw.y * ew_x_w.y;
     s[12] = ew.z * (alpha.z + w_x_xw.z) + xw.z * ew_x_w.z;
-    spatial(&f, &n)
 }
 
 /// `Y θ` and `s = Yᵀ e` for the physical regressor `Y(v, x, ẋ)` ([`physical_regressor`]) without forming
 /// `Y`: `Y θ = M(θ) ẋ + x ×* (M(θ) v)`, and `Yᵀ e = Y_Mᵀ(ẋ) e - Y_Mᵀ(v) (x ×_m e)` with `Y_M(u) θ = M(θ) u`.
 ///
 /// `theta` and `s` hold the 10 parameters and signals of one body.
-#[inline]
+#[inline(always)]
 pub fn physical_force_and_signal(
     v: &SpatialVector,
     x: &SpatialVector,
@@ -338,8 +362,19 @@ pub fn physical_force_and_signal(
     error: &SpatialVector,
     s: &mut [f64],
 ) -> SpatialVector {
+    physical_signal(v, x, x_dot, error, s);
+    physical_force(v, x, x_dot, theta)
+}
+
+/// `Y θ` of [`physical_force_and_signal`] alone, for a controller that does not adapt.
+#[inline(always)]
+pub fn physical_force(
+    v: &SpatialVector,
+    x: &SpatialVector,
+    x_dot: &SpatialVector,
+    theta: &[f64],
+) -> SpatialVector {
     let theta: &[f64; PHYSICAL_PARAMETERS] = theta.try_into().expect("10 parameters");
-    let s: &mut [f64; PHYSICAL_PARAMETERS] = s.try_into().expect("10 signals");
     let m = theta[0];
     let h = Vector3::new(theta[1], theta[2], theta[3]);
     let (ixx, iyy, izz, ixy, ixz, iyz) =
@@ -353,7 +388,19 @@ pub fn physical_force_and_signal(
         );
         spatial(&(lin * m - h.cross(&ang)), &(h.cross(&lin) + io_ang))
     };
-    let force = momentum(x_dot) + force_cross(x, &momentum(v));
+    momentum(x_dot) + force_cross(x, &momentum(v))
+}
+
+/// `s = Yᵀ e` of [`physical_force_and_signal`] alone.
+#[inline(always)]
+pub fn physical_signal(
+    v: &SpatialVector,
+    x: &SpatialVector,
+    x_dot: &SpatialVector,
+    error: &SpatialVector,
+    s: &mut [f64],
+) {
+    let s: &mut [f64; PHYSICAL_PARAMETERS] = s.try_into().expect("10 signals");
     // Y_Mᵀ(u) z, accumulated into s.
     let accumulate = |u: &SpatialVector, z: &SpatialVector, s: &mut [f64; PHYSICAL_PARAMETERS]| {
         let (lin, ang) = (linear(u), angular(u));
@@ -373,7 +420,6 @@ pub fn physical_force_and_signal(
     s.fill(0.0);
     accumulate(x_dot, error, s);
     accumulate(v, &(-motion_cross(x, error)), s);
-    force
 }
 
 /// The physical regressor: `Y(v, x, ẋ) θ = M ẋ + x ×* (M v)` for the 10 physical parameters.
@@ -494,6 +540,9 @@ mod tests {
         let mut s = [0.0; ZHU_PARAMETERS];
         let f = zhu_force_and_signal(&omega, &x, &xd, theta.as_slice(), &e, &mut s);
         assert_relative_eq!(f, y * theta, epsilon = 1e-13);
+        // The force alone, for a controller that does not adapt: the same product.
+        let alone = zhu_force(&omega, &x, &xd, theta.as_slice());
+        assert_relative_eq!(alone, y * theta, epsilon = 1e-13);
         let expected = y.transpose() * e;
         assert_relative_eq!(
             ZhuParameters::from_column_slice(&s),
@@ -511,6 +560,8 @@ mod tests {
         let mut s = [0.0; PHYSICAL_PARAMETERS];
         let f = physical_force_and_signal(&v, &x, &xd, theta.as_slice(), &e, &mut s);
         assert_relative_eq!(f, y10 * theta, epsilon = 1e-13);
+        let alone = physical_force(&v, &x, &xd, theta.as_slice());
+        assert_relative_eq!(alone, y10 * theta, epsilon = 1e-13);
         let expected = y10.transpose() * e;
         assert_relative_eq!(
             PhysicalParameters::from_column_slice(&s),

@@ -524,6 +524,33 @@ fn virtual_power_of_the_torques_equals_the_signal_times_the_estimates_plus_the_d
     }
 }
 
+/// A controller that does not adapt skips the adaptation signal (its product is 40 % of the regressor
+/// work): its torques are those of an adaptive controller with the same estimates, to the last bit, and
+/// its signal stays zero while the adaptive one's does not.
+#[test]
+fn a_controller_that_does_not_adapt_commands_the_same_torque_without_a_signal() {
+    let robot = tree_robot();
+    let n = robot.dof();
+    let (t, q, qd) = off_trajectory_state();
+    for parameterization in [Parameterization::Zhu13, Parameterization::Physical10] {
+        let adaptive_settings = settings(distinct_gains(n), parameterization, 0.6);
+        let mut fixed_settings = adaptive_settings.clone();
+        fixed_settings.adaptive = false;
+        let mut adaptive = controller(&robot, adaptive_settings);
+        let mut fixed = controller(&robot, fixed_settings);
+        let (mut tau_adaptive, mut tau_fixed) = (vec![0.0; n], vec![0.0; n]);
+        adaptive.step(t, &q, &qd, &mut tau_adaptive).unwrap();
+        fixed.step(t, &q, &qd, &mut tau_fixed).unwrap();
+        assert_eq!(tau_fixed, tau_adaptive, "{parameterization:?}");
+        assert!(fixed.adaptation_signal().iter().all(|s| *s == 0.0));
+        let moving = adaptive
+            .adaptation_signal()
+            .iter()
+            .filter(|s| s.abs() > 1e-6);
+        assert!(moving.count() > n, "{parameterization:?}");
+    }
+}
+
 /// The certificate's parameter term `Σ (θ - θ̂)²/(2ρ)` falls at the rate `(θ - θ̂)ᵀ s`, and by the power
 /// identity `(θ - θ̂)ᵀ s = Σ_j e_qj (τ_j(θ) - τ_j(θ̂))` with zero gains: the torques of a controller that
 /// knows the true parameters against one that estimates them.

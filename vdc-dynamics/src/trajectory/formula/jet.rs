@@ -55,6 +55,7 @@ impl Jet {
     }
 
     /// `f(u)` from `f(u)`, `f′(u)` and `f″(u)`: `ẇ = f′·u̇`, `ẅ = f″·u̇² + f′·ü`.
+    #[inline(always)]
     fn chain(self, value: f64, slope: f64, curvature: f64) -> Self {
         Self {
             value,
@@ -64,6 +65,7 @@ impl Jet {
     }
 
     /// A function applied to this jet.
+    #[inline(always)]
     pub(crate) fn call(self, function: Function) -> Self {
         let u = self.value;
         match function {
@@ -144,6 +146,7 @@ impl Jet {
     }
 
     /// A binary operation on two jets.
+    #[inline(always)]
     pub(crate) fn binary(op: BinaryOp, a: Self, b: Self) -> Self {
         match op {
             BinaryOp::Add => Self {
@@ -162,7 +165,62 @@ impl Jet {
         }
     }
 
+    /// `a op c` for a constant `c`: [`Jet::binary`] with `Jet::constant(c)` as the right operand,
+    /// where the products with the constant's zero derivatives are left out (the same numbers, but
+    /// for the sign of a zero derivative of a product).
+    #[inline(always)]
+    pub(crate) fn with_right_constant(self, op: BinaryOp, c: f64) -> Self {
+        match op {
+            BinaryOp::Add => Self {
+                value: self.value + c,
+                first: self.first + 0.0,
+                second: self.second + 0.0,
+            },
+            BinaryOp::Subtract => Self {
+                value: self.value - c,
+                first: self.first - 0.0,
+                second: self.second - 0.0,
+            },
+            BinaryOp::Multiply => Self {
+                value: self.value * c,
+                first: self.first * c,
+                second: self.second * c,
+            },
+            BinaryOp::Divide => Self {
+                value: self.value / c,
+                first: self.first / c,
+                second: self.second / c,
+            },
+            BinaryOp::Power => self.power(Self::constant(c)),
+        }
+    }
+
+    /// `c op a` for a constant `c`: [`Jet::binary`] with `Jet::constant(c)` as the left operand, the
+    /// products with the constant's zero derivatives left out as in [`Jet::with_right_constant`].
+    #[inline(always)]
+    pub(crate) fn with_left_constant(self, c: f64, op: BinaryOp) -> Self {
+        match op {
+            BinaryOp::Add => Self {
+                value: c + self.value,
+                first: 0.0 + self.first,
+                second: 0.0 + self.second,
+            },
+            BinaryOp::Subtract => Self {
+                value: c - self.value,
+                first: 0.0 - self.first,
+                second: 0.0 - self.second,
+            },
+            BinaryOp::Multiply => Self {
+                value: c * self.value,
+                first: c * self.first,
+                second: c * self.second,
+            },
+            BinaryOp::Divide | BinaryOp::Power => Self::binary(op, Self::constant(c), self),
+        }
+    }
+
     /// `(ab)˙ = ȧb + aḃ`, `(ab)¨ = äb + 2ȧḃ + ab̈`.
+    #[inline(always)]
     fn multiply(self, b: Self) -> Self {
         let a = self;
         Self {
@@ -173,6 +231,7 @@ impl Jet {
     }
 
     /// `q = a/b` from `a = qb`: `q̇ = (ȧ − qḃ)/b`, `q̈ = (ä − 2q̇ḃ − qb̈)/b`.
+    #[inline(always)]
     fn divide(self, b: Self) -> Self {
         let a = self;
         let value = a.value / b.value;
@@ -189,6 +248,7 @@ impl Jet {
     /// base, negative ones included: `w = aᵇ`, `ẇ = b·aᵇ⁻¹·ȧ`, `ẅ = b(b − 1)·aᵇ⁻²·ȧ² + b·aᵇ⁻¹·ä`.
     /// Otherwise `w = exp(b·ln a)`: with `v = b·ln a`, `ẇ = w·v̇` and `ẅ = w·(v̈ + v̇²)`, where
     /// `v̇ = ḃ·ln a + b·ȧ/a` and `v̈ = b̈·ln a + 2ḃ·ȧ/a + b·(ä/a − ȧ²/a²)`.
+    #[inline(never)]
     fn power(self, b: Self) -> Self {
         let a = self;
         let value = a.value.powf(b.value);

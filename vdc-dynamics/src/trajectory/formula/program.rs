@@ -17,10 +17,17 @@ enum Instruction {
     Call(Function),
     /// Pops the right operand, then the left one, pushes the result.
     Binary(BinaryOp),
+    /// The top of the stack `op` a number: a binary operation whose right operand is a constant.
+    RightConstant(BinaryOp, f64),
+    /// A number `op` the top of the stack: a binary operation whose left operand is a constant.
+    LeftConstant(f64, BinaryOp),
 }
 
-/// Stack of the common case: every formula whose evaluation needs at most this many slots runs on
-/// a small stack.
+/// Stack of the common case: every formula whose evaluation needs at most this many slots (the
+/// bench's sinusoids and the paper's trajectories need two) runs on a stack this small, which costs
+/// nothing to set up.
+const TINY_STACK: usize = 4;
+/// Stack of longer formulas.
 const SMALL_STACK: usize = 16;
 /// Stack of the deepest formula accepted: each of [`NESTING_LIMIT`] waiting binary operations holds
 /// its left operand, plus the operand being computed.
@@ -37,35 +44,57 @@ pub(crate) struct Program {
 impl Program {
     /// Value, first and second time derivative of the formula at `t`.
     pub(crate) fn evaluate(&self, t: f64) -> Jet {
-        if self.stack_need <= SMALL_STACK {
+        if self.stack_need <= TINY_STACK {
+            self.run::<TINY_STACK>(t)
+        } else if self.stack_need <= SMALL_STACK {
             self.run::<SMALL_STACK>(t)
         } else {
             self.run::<LARGE_STACK>(t)
         }
     }
 
+    /// The program on a stack of `SLOTS` values whose top is kept apart, in `top`: an instruction
+    /// that replaces the top (a call, a sign, an operation with a constant) never goes through
+    /// memory, and a binary operation reads only its left operand from the stack.
     fn run<const SLOTS: usize>(&self, t: f64) -> Jet {
-        let mut stack = [Jet::default(); SLOTS];
+        let mut below = [Jet::default(); SLOTS];
+        // Values under the top; the top itself is `top` once the first value is pushed.
         let mut len = 0;
+        let mut top = Jet::default();
         for instruction in &self.instructions {
-            match *instruction {
-                Instruction::Constant(value) => {
-                    stack[len] = Jet::constant(value);
-                    len += 1;
+            let pushed = match *instruction {
+                Instruction::Constant(value) => Jet::constant(value),
+                Instruction::Time => Jet::time(t),
+                Instruction::Negate => {
+                    top = top.negate();
+                    continue;
                 }
-                Instruction::Time => {
-                    stack[len] = Jet::time(t);
-                    len += 1;
+                Instruction::Call(function) => {
+                    top = top.call(function);
+                    continue;
                 }
-                Instruction::Negate => stack[len - 1] = stack[len - 1].negate(),
-                Instruction::Call(function) => stack[len - 1] = stack[len - 1].call(function),
+                Instruction::RightConstant(op, value) => {
+                    top = top.with_right_constant(op, value);
+                    continue;
+                }
+                Instruction::LeftConstant(value, op) => {
+                    top = top.with_left_constant(value, op);
+                    continue;
+                }
                 Instruction::Binary(op) => {
                     len -= 1;
-                    stack[len - 1] = Jet::binary(op, stack[len - 1], stack[len]);
+                    top = Jet::binary(op, below[len - 1], top);
+                    continue;
                 }
+            };
+            // A push: the old top goes under the new one.
+            if len > 0 {
+                below[len - 1] = top;
             }
+            top = pushed;
+            len += 1;
         }
-        stack[0]
+        top
     }
 
     /// Whether evaluation fits the largest stack. The nesting limit guarantees it; this is checked
@@ -85,10 +114,15 @@ impl Program {
 ///
 /// Folding computes with the same jet operations evaluation would use, so a folded program gives
 /// the same numbers as the unfolded one; a formula without `t` becomes a single constant whose
-/// derivatives are exactly zero.
+/// derivatives are exactly zero. A binary operation with one constant operand becomes one
+/// instruction that carries the constant ([`Instruction::RightConstant`], [`Instruction::LeftConstant`]):
+/// `0.2*sin(2*t)` runs as `t`, `2·`, `sin`, `0.2·` instead of six pushes and pops, and the jet rule
+/// drops the products with the constant's zero derivatives.
 #[derive(Debug, Default)]
 pub(super) struct ProgramBuilder {
     instructions: Vec<Instruction>,
+    /// Where the code of each value on the evaluation stack begins, bottom first.
+    starts: Vec<usize>,
     /// Values on the evaluation stack after the instructions so far.
     stack_len: usize,
     stack_need: usize,
@@ -96,6 +130,7 @@ pub(super) struct ProgramBuilder {
 
 impl ProgramBuilder {
     fn push_value(&mut self, instruction: Instruction) {
+        self.starts.push(self.instructions.len());
         self.instructions.push(instruction);
         self.stack_len += 1;
         self.stack_need = self.stack_need.max(self.stack_len);
@@ -139,14 +174,38 @@ impl ProgramBuilder {
 
     pub(super) fn binary(&mut self, op: BinaryOp) {
         self.stack_len -= 1;
-        // Each constant instruction pushes exactly one value, so two constants at the end are the
-        // two operands.
-        if let (Some(right), Some(left)) = (self.top_constant(0), self.top_constant(1)) {
-            self.instructions.pop();
-            let folded = Jet::binary(op, Jet::constant(left), Jet::constant(right));
-            self.replace_top_constant(folded);
-        } else {
-            self.instructions.push(Instruction::Binary(op));
+        let right_start = self
+            .starts
+            .pop()
+            .expect("a binary operation has a right operand");
+        let left_start = *self
+            .starts
+            .last()
+            .expect("a binary operation has a left operand");
+        // A value whose code is one constant instruction is that constant; each constant
+        // instruction pushes exactly one value, so two constants at the end are the two operands.
+        let left = match self.instructions[left_start] {
+            Instruction::Constant(value) if right_start == left_start + 1 => Some(value),
+            _ => None,
+        };
+        match (left, self.top_constant(0)) {
+            (Some(left), Some(right)) => {
+                self.instructions.pop();
+                let folded = Jet::binary(op, Jet::constant(left), Jet::constant(right));
+                self.replace_top_constant(folded);
+            }
+            (None, Some(right)) => {
+                self.instructions.pop();
+                self.instructions
+                    .push(Instruction::RightConstant(op, right));
+            }
+            (Some(left), None) => {
+                // The combined value's code now begins where the right operand's did, at the
+                // index the constant leaves free.
+                self.instructions.remove(left_start);
+                self.instructions.push(Instruction::LeftConstant(left, op));
+            }
+            (None, None) => self.instructions.push(Instruction::Binary(op)),
         }
     }
 

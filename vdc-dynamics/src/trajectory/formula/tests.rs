@@ -275,8 +275,9 @@ fn product_of_cosines(count: usize) -> (String, Vec<f64>) {
 fn a_product_of_250_cosines_compiles_linearly_and_differentiates_exactly() {
     let (text, rates) = product_of_cosines(250);
     let program = compile(&text).unwrap();
-    // Per factor: rate, t, ×, cos, and × joining it to the product: linear, nothing amplified.
-    assert_eq!(program.len(), 1 + 5 * 250);
+    // Per factor: t, rate·, cos, and × joining it to the product (the first factor joined to the leading
+    // constant as 0.1·): linear, nothing amplified.
+    assert_eq!(program.len(), 4 * 250);
     let mut worst = 0.0_f64;
     for t in [0.0, 0.8, 3.0] {
         // q = 0.1·Π cos(cₖt): q̇ = q·s with s = −Σ cₖ·tan(cₖt), q̈ = q·(s² − Σ cₖ²/cos²(cₖt)).
@@ -372,4 +373,90 @@ fn deep_formulas_run_on_the_large_stack() {
     let text = format!("{}t{}", "(t + ".repeat(100), ")".repeat(100));
     let jet = jet_of(&text, 1.0);
     assert_eq!((jet.value, jet.first, jet.second), (101.0, 101.0, 0.0));
+}
+
+/// A binary operation with one constant operand runs as one instruction carrying the constant; its jet
+/// rule is the general one with the constant's zero derivatives, to the last bit (`==` also equates the
+/// two zeros, whose sign a product may change).
+#[test]
+fn operations_with_a_constant_give_the_general_rule_s_numbers() {
+    let operands = [
+        Jet {
+            value: 0.7,
+            first: -1.3,
+            second: 2.9,
+        },
+        Jet {
+            value: -2.5,
+            first: 0.4,
+            second: -0.05,
+        },
+        Jet {
+            value: 1.0e-3,
+            first: 0.0,
+            second: 7.0,
+        },
+    ];
+    let ops = [
+        BinaryOp::Add,
+        BinaryOp::Subtract,
+        BinaryOp::Multiply,
+        BinaryOp::Divide,
+        BinaryOp::Power,
+    ];
+    let mut compared = 0;
+    for a in operands {
+        for c in [3.0, -0.25, 2.0, 0.5] {
+            for op in ops {
+                let general = Jet::binary(op, a, Jet::constant(c));
+                let special = a.with_right_constant(op, c);
+                for (x, y) in [
+                    (special.value, general.value),
+                    (special.first, general.first),
+                    (special.second, general.second),
+                ] {
+                    assert!(
+                        x == y || (x.is_nan() && y.is_nan()),
+                        "{a:?} {op:?} {c}: {special:?} vs {general:?}"
+                    );
+                }
+                let general = Jet::binary(op, Jet::constant(c), a);
+                let special = a.with_left_constant(c, op);
+                for (x, y) in [
+                    (special.value, general.value),
+                    (special.first, general.first),
+                    (special.second, general.second),
+                ] {
+                    assert!(
+                        x == y || (x.is_nan() && y.is_nan()),
+                        "{c} {op:?} {a:?}: {special:?} vs {general:?}"
+                    );
+                }
+                compared += 2;
+            }
+        }
+    }
+    assert_eq!(compared, 3 * 4 * 5 * 2);
+}
+
+/// The constant operands are taken into the instructions wherever they stand: the bench formula
+/// `m + 0.2 * sin(w * t + p)` is six instructions, and each constant's side is kept (`2 - t` is not
+/// `t - 2`, `2 / t` not `t / 2`).
+#[test]
+fn constant_operands_are_carried_by_the_instructions() {
+    assert_eq!(compile("0.3 + 0.2 * sin(0.5 * t + 0.1)").unwrap().len(), 6);
+    for (text, expected, instructions) in [
+        ("2 - t", 2.0 - 1.5, 2),
+        ("t - 2", 1.5 - 2.0, 2),
+        ("2 / t", 2.0 / 1.5, 2),
+        ("t / 2", 1.5 / 2.0, 2),
+        ("2 ^ t", 2.0_f64.powf(1.5), 2),
+        ("t ^ 2", 2.25, 2),
+        ("3 * (2 - t)", 3.0 * (2.0 - 1.5), 3),
+        ("(t - 1) / (2 * 4)", (1.5 - 1.0) / 8.0, 3),
+    ] {
+        let program = compile(text).unwrap();
+        assert_eq!(program.len(), instructions, "{text}");
+        assert_eq!(program.evaluate(1.5).value, expected, "{text}");
+    }
 }
