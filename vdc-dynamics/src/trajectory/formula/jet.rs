@@ -19,6 +19,7 @@ pub(crate) struct Jet {
 
 /// `factor · derivative`, where a derivative of exactly zero contributes exactly zero: the inner
 /// function does not move, so an infinite outer slope (`sqrt` at 0) must not turn it into NaN.
+#[inline(always)]
 fn times(factor: f64, derivative: f64) -> f64 {
     if derivative == 0.0 {
         0.0
@@ -139,6 +140,7 @@ impl Jet {
     }
 
     /// `log_b(u)` with `ln b = ln_base`: slope `1/(u·ln b)`, curvature `−1/(u²·ln b)`.
+    #[inline(always)]
     fn logarithm(self, value: f64, ln_base: f64) -> Self {
         let u = self.value;
         let slope = 1.0 / (u * ln_base);
@@ -248,7 +250,7 @@ impl Jet {
     /// base, negative ones included: `w = aᵇ`, `ẇ = b·aᵇ⁻¹·ȧ`, `ẅ = b(b − 1)·aᵇ⁻²·ȧ² + b·aᵇ⁻¹·ä`.
     /// Otherwise `w = exp(b·ln a)`: with `v = b·ln a`, `ẇ = w·v̇` and `ẅ = w·(v̈ + v̇²)`, where
     /// `v̇ = ḃ·ln a + b·ȧ/a` and `v̈ = b̈·ln a + 2ḃ·ȧ/a + b·(ä/a − ȧ²/a²)`.
-    #[inline(never)]
+    #[inline(always)]
     fn power(self, b: Self) -> Self {
         let a = self;
         let value = a.value.powf(b.value);
