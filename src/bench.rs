@@ -16,6 +16,12 @@
 //! - `sim_period`: one simulator control period — the control step and the plant's integration over the
 //!   period in the default number of RK4 substeps.
 //!
+//! With `--stages`, three parts of the non-adaptive step are timed alone on the same states, so that the
+//! step's cost splits into its stages ([`Stages`]): `stage_trajectories` (every joint's desired position,
+//! velocity and acceleration from its formula), `stage_required_motion` (the forward pass: placements,
+//! `V`, `V_r` and `d/dt V_r` of every body) and `stage_back_propagation` (the backward pass of the required
+//! forces to the joints, with the copy that restores its input).
+//!
 //! The largest sustainable control rate leaves a 50 % margin: the adaptive step's 90th percentile takes at
 //! most half of the control period.
 
@@ -28,7 +34,10 @@ use vdc_dynamics::{
     Actuator, ControllerSettings, DynamicsError, DynamicsWorkspace, JointTrajectory, Plant, Robot,
     SimulationSettings, VdcController, forward_dynamics, inverse_dynamics,
 };
-use vdc_graph::spatial::{SpatialVector, Transform};
+use vdc_graph::kinematics::{BodyMotion, JointRates, Root, forward_pass};
+use vdc_graph::nalgebra::Vector3;
+use vdc_graph::propagation::back_propagate_forces;
+use vdc_graph::spatial::{SpatialVector, Transform, spatial};
 use vdc_graph::{JointKind, Model, SplitMix64};
 
 /// The operations `vdc bench` times, in report order.
@@ -46,6 +55,12 @@ pub enum Operation {
     ControlStepFixed,
     /// One simulator control period: control step plus plant integration.
     SimPeriod,
+    /// The control step's desired trajectories alone (a stage of the step).
+    StageTrajectories,
+    /// The control step's forward pass alone: placements, `V`, `V_r`, `d/dt V_r` (a stage of the step).
+    StageRequiredMotion,
+    /// The control step's backward pass alone (a stage of the step).
+    StageBackPropagation,
 }
 
 impl Operation {
@@ -59,6 +74,13 @@ impl Operation {
         Operation::SimPeriod,
     ];
 
+    /// The stages of the control step that `vdc bench --stages` times alone.
+    pub const STAGES: [Operation; 3] = [
+        Operation::StageTrajectories,
+        Operation::StageRequiredMotion,
+        Operation::StageBackPropagation,
+    ];
+
     /// The key of the operation in the JSON report.
     pub fn key(self) -> &'static str {
         match self {
@@ -68,6 +90,9 @@ impl Operation {
             Operation::ControlStepAdaptive => "control_step_adaptive",
             Operation::ControlStepFixed => "control_step_fixed",
             Operation::SimPeriod => "sim_period",
+            Operation::StageTrajectories => "stage_trajectories",
+            Operation::StageRequiredMotion => "stage_required_motion",
+            Operation::StageBackPropagation => "stage_back_propagation",
         }
     }
 }
@@ -188,6 +213,19 @@ pub struct Workload {
     start_q: Vec<f64>,
     start_qd: Vec<f64>,
     out: Vec<f64>,
+    stage: StageBuffers,
+}
+
+/// What the stage measurements read and write: the body motion of the forward pass, and the required
+/// forces of one step with the copy the backward pass consumes.
+#[derive(Debug)]
+struct StageBuffers {
+    placements: Vec<Transform>,
+    velocities_r: Vec<SpatialVector>,
+    accelerations_r: Vec<SpatialVector>,
+    velocities: Vec<SpatialVector>,
+    forces_r: Vec<SpatialVector>,
+    propagated: Vec<SpatialVector>,
 }
 
 impl Workload {
@@ -216,6 +254,7 @@ impl Workload {
             trajectories(&states, n),
         )?;
         let simulated = VdcController::new(fd_robot.clone(), settings, trajectories(&states, n))?;
+        let bodies = fd_robot.model().bodies().len();
         let plant = Plant::new(fd_robot.clone(), &states[0].q, &states[0].qd)?;
         Ok(Workload {
             name,
@@ -237,6 +276,7 @@ impl Workload {
             start_q: vec![0.0; n],
             start_qd: vec![0.0; n],
             out: vec![0.0; n],
+            stage: StageBuffers::new(bodies),
         })
     }
 
@@ -318,8 +358,105 @@ impl Workload {
                 self.plant
                     .advance(&self.out, CONTROL_PERIOD, self.substeps)?;
             }
+            Operation::StageTrajectories => {
+                self.times[1] += CONTROL_PERIOD;
+                self.fixed.desired_at(self.times[1], &mut self.desired);
+                return Ok(self.desired[0].acceleration);
+            }
+            Operation::StageRequiredMotion => {
+                // The step's own root and rates: the state's velocities and accelerations stand for
+                // q̇_r and q̈_r (the cost does not depend on their values).
+                let root = Root::fixed(spatial(&(-self.fd_robot.gravity()), &Vector3::zeros()));
+                let rates = JointRates {
+                    q: &s.q,
+                    qd: &s.qd,
+                    qd_r: &s.tau,
+                    qdd_r: &s.qdd,
+                };
+                let b = &mut self.stage;
+                let mut motion = BodyMotion {
+                    placements: &mut b.placements,
+                    velocities_r: &mut b.velocities_r,
+                    accelerations_r: &mut b.accelerations_r,
+                    velocities: Some(&mut b.velocities),
+                };
+                forward_pass(self.fd_robot.model(), &root, rates, &mut motion, &mut ());
+                return Ok(b.accelerations_r[b.accelerations_r.len() - 1][0]);
+            }
+            Operation::StageBackPropagation => {
+                let snapshot = self.fixed.snapshot();
+                let b = &mut self.stage;
+                if b.forces_r.is_empty() {
+                    b.forces_r.extend_from_slice(&snapshot.forces_r);
+                    b.placements.copy_from_slice(&snapshot.placements);
+                }
+                b.propagated.copy_from_slice(&b.forces_r);
+                back_propagate_forces(
+                    self.fd_robot.model(),
+                    &b.placements,
+                    &mut b.propagated,
+                    &mut self.out,
+                );
+            }
         }
         Ok(self.out[0])
+    }
+}
+
+impl StageBuffers {
+    fn new(bodies: usize) -> StageBuffers {
+        StageBuffers {
+            placements: vec![Transform::identity(); bodies],
+            velocities_r: vec![SpatialVector::zeros(); bodies],
+            accelerations_r: vec![SpatialVector::zeros(); bodies],
+            velocities: vec![SpatialVector::zeros(); bodies],
+            forces_r: Vec::with_capacity(bodies),
+            propagated: vec![SpatialVector::zeros(); bodies],
+        }
+    }
+}
+
+/// The adaptive control step split into its stages, ns per call, from the medians of the step and of
+/// the stages timed alone: the stages' own times, then the rest of the non-adaptive step (each body's
+/// `Y θ̂ + K (V_r - V)`, the joint law and the checks) and what adapting adds to it (the signal `Yᵀ e`
+/// of every body and joint and the P-function update).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Stages {
+    /// Desired positions, velocities and accelerations of every joint.
+    pub trajectories: f64,
+    /// The forward pass: placements, `V`, `V_r`, `d/dt V_r`.
+    pub required_motion: f64,
+    /// The backward pass to the joints.
+    pub back_propagation: f64,
+    /// The non-adaptive step less the three stages above: the regressor products `Y θ̂`, the damping
+    /// `K (V_r - V)`, the joint law and the checks.
+    pub regressor_and_joint_law: f64,
+    /// The adaptive step less the non-adaptive one: the signals and the P-function update.
+    pub adaptation: f64,
+}
+
+impl Stages {
+    /// The breakdown from the medians of the adaptive and the non-adaptive step and of the three stages.
+    pub fn from_medians(adaptive: f64, fixed: f64, stages: [f64; 3]) -> Stages {
+        let [trajectories, required_motion, back_propagation] = stages;
+        Stages {
+            trajectories,
+            required_motion,
+            back_propagation,
+            regressor_and_joint_law: fixed - trajectories - required_motion - back_propagation,
+            adaptation: adaptive - fixed,
+        }
+    }
+
+    /// `(key, ns)` in report order.
+    pub fn entries(&self) -> [(&'static str, f64); 5] {
+        [
+            ("trajectories", self.trajectories),
+            ("required_motion", self.required_motion),
+            ("back_propagation", self.back_propagation),
+            ("regressor_and_joint_law", self.regressor_and_joint_law),
+            ("adaptation", self.adaptation),
+        ]
     }
 }
 
@@ -532,6 +669,49 @@ mod tests {
                     .unwrap_or_else(|e| panic!("{} on state {k}: {e}", operation.key()));
             }
         }
+    }
+
+    /// The stages run on their own buffers: the backward pass restores its input every call (its output
+    /// does not grow from call to call), the desired states are those of the step's own trajectories, and
+    /// the breakdown takes each stage's median and splits the rest of the two steps.
+    #[test]
+    fn stages_are_timed_on_their_own_inputs() {
+        let model = Model::from_urdf_str(ARM, "<string>").unwrap();
+        let mut workload = Workload::new(model, 1).unwrap();
+        workload.run(Operation::ControlStepFixed, 0).unwrap();
+        workload.run(Operation::StageBackPropagation, 0).unwrap();
+        let first = workload.out.clone();
+        for k in 0..5 {
+            workload.run(Operation::StageBackPropagation, k).unwrap();
+            assert_eq!(workload.out, first);
+        }
+        assert!(first.iter().any(|x| *x != 0.0), "{first:?}");
+        let time = workload.times[1] + CONTROL_PERIOD;
+        workload.run(Operation::StageTrajectories, 0).unwrap();
+        let mut expected = vec![DesiredState::default(); 2];
+        workload.fixed.desired_at(time, &mut expected);
+        assert_eq!(workload.desired, expected);
+        let accelerations = workload.run(Operation::StageRequiredMotion, 0).unwrap();
+        assert!(accelerations.is_finite());
+        assert!(
+            workload
+                .stage
+                .velocities_r
+                .iter()
+                .skip(1)
+                .all(|v| v.norm() > 0.0)
+        );
+        let stages = Stages::from_medians(1000.0, 800.0, [200.0, 300.0, 50.0]);
+        assert_eq!(
+            stages.entries(),
+            [
+                ("trajectories", 200.0),
+                ("required_motion", 300.0),
+                ("back_propagation", 50.0),
+                ("regressor_and_joint_law", 250.0),
+                ("adaptation", 200.0),
+            ]
+        );
     }
 
     #[test]

@@ -453,3 +453,79 @@ fn dynamics_friction_urdf_adds_the_described_friction() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// `vdc bench --stages --json`: every operation and every stage of the control step is timed and
+/// reported under its key, the stages of the adaptive step are listed in their documented order, and
+/// without `--stages` they are left out; a measuring time outside (0, 3600] s is refused by name.
+#[test]
+fn bench_reports_every_operation_and_with_stages_the_step_s_stages() {
+    let robot = root().join("robots/dual_arm_3link/robot.urdf");
+    let robot = robot.to_str().unwrap();
+    let text = vdc_ok(
+        &["bench", robot, "--json", "--seconds", "0.01", "--stages"],
+        "",
+    );
+    let report: Value = serde_json::from_str(&text).unwrap();
+    assert_eq!(report["dof"], json!(6));
+    let results = object(&report["results"], "results");
+    let expected = [
+        "inverse_dynamics",
+        "forward_dynamics",
+        "forward_dynamics_floating",
+        "control_step_adaptive",
+        "control_step_fixed",
+        "sim_period",
+        "stage_trajectories",
+        "stage_required_motion",
+        "stage_back_propagation",
+    ];
+    // In the documented order in the text (the parsed map sorts its keys).
+    let positions: Vec<usize> = (expected.iter())
+        .map(|key| {
+            text.find(&format!("\"{key}\""))
+                .unwrap_or_else(|| panic!("{key} missing"))
+        })
+        .collect();
+    assert!(positions.windows(2).all(|w| w[0] < w[1]), "{text}");
+    assert_eq!(results.len(), expected.len());
+    for key in expected {
+        let median = number(&results[key]["median_ns"], key);
+        assert!(median.is_finite() && median > 0.0, "{key}: {median}");
+    }
+    let stages = object(&report["adaptive_step_stages_ns"], "stages");
+    let names = [
+        "trajectories",
+        "required_motion",
+        "back_propagation",
+        "regressor_and_joint_law",
+        "adaptation",
+    ];
+    let section = &text[text.find("adaptive_step_stages_ns").unwrap()..];
+    let positions: Vec<usize> = (names.iter())
+        .map(|key| {
+            section
+                .find(&format!("\"{key}\""))
+                .unwrap_or_else(|| panic!("{key} missing"))
+        })
+        .collect();
+    assert!(positions.windows(2).all(|w| w[0] < w[1]), "{section}");
+    assert_eq!(stages.len(), names.len());
+    // Each stage's own time is the median of its operation.
+    for (stage, operation) in [
+        ("trajectories", "stage_trajectories"),
+        ("required_motion", "stage_required_motion"),
+        ("back_propagation", "stage_back_propagation"),
+    ] {
+        assert_eq!(stages[stage], results[operation]["median_ns"], "{stage}");
+    }
+    let plain: Value = serde_json::from_str(&vdc_ok(
+        &["bench", robot, "--json", "--seconds", "0.01"],
+        "",
+    ))
+    .unwrap();
+    assert!(plain.get("adaptive_step_stages_ns").is_none());
+    assert_eq!(object(&plain["results"], "results").len(), 6);
+    let refused = vdc(&["bench", robot, "--seconds", "0"], "");
+    assert_eq!(refused.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&refused.stderr).contains("--seconds"));
+}

@@ -1,5 +1,6 @@
-//! `vdc bench ROBOT.urdf [--json] [--seconds S] [--seed N]`: how long the real-time operations of
-//! [`crate::bench`] take on this machine, and the largest control rate it sustains.
+//! `vdc bench ROBOT.urdf [--json] [--seconds S] [--seed N] [--stages]`: how long the real-time operations
+//! of [`crate::bench`] take on this machine, the largest control rate it sustains, and with `--stages` the
+//! adaptive control step split into its stages.
 
 use std::io::Write as _;
 use std::path::PathBuf;
@@ -7,7 +8,7 @@ use std::path::PathBuf;
 use clap::Args;
 use serde_json::Value;
 
-use crate::bench::{Operation, Workload, max_control_rate_hz, measure};
+use crate::bench::{Operation, Stages, Timing, Workload, max_control_rate_hz, measure};
 use crate::cli::load_model;
 use crate::error::CliError;
 
@@ -25,6 +26,9 @@ pub struct BenchArgs {
     /// Seed of the random states.
     #[arg(long, default_value_t = 1, value_name = "N")]
     pub seed: u64,
+    /// Also time the control step's stages alone and split the adaptive step into them.
+    #[arg(long)]
+    pub stages: bool,
 }
 
 /// A JSON number with one decimal (ns resolution is plenty).
@@ -49,15 +53,26 @@ pub fn run(args: &BenchArgs) -> Result<(), CliError> {
     let model = load_model(&args.robot)?;
     let mut workload = Workload::new(model, args.seed)?;
     let mut timings = Vec::new();
-    for op in Operation::ALL {
+    let stage_operations: &[Operation] = if args.stages { &Operation::STAGES } else { &[] };
+    for &op in Operation::ALL.iter().chain(stage_operations) {
         timings.push((op, measure(&mut workload, op, args.seconds)?));
     }
-    let adaptive = timings
-        .iter()
-        .find(|(op, _)| *op == Operation::ControlStepAdaptive)
-        .map(|(_, t)| *t)
-        .expect("the adaptive step is measured");
+    let timing = |wanted: Operation| -> Timing {
+        timings
+            .iter()
+            .find(|(op, _)| *op == wanted)
+            .map(|(_, t)| *t)
+            .expect("every operation asked for is measured")
+    };
+    let adaptive = timing(Operation::ControlStepAdaptive);
     let rate = max_control_rate_hz(adaptive.p90_ns).floor();
+    let stages = args.stages.then(|| {
+        Stages::from_medians(
+            adaptive.median_ns,
+            timing(Operation::ControlStepFixed).median_ns,
+            Operation::STAGES.map(|op| timing(op).median_ns),
+        )
+    });
     let stdout = std::io::stdout();
     let mut out = stdout.lock();
     if args.json {
@@ -74,13 +89,20 @@ pub fn run(args: &BenchArgs) -> Result<(), CliError> {
                 )
             })
             .collect();
+        let stages = stages.map_or(String::new(), |stages| {
+            let entries: Vec<String> = (stages.entries().iter())
+                .map(|(key, ns)| format!("\"{key}\":{}", json_number(*ns)))
+                .collect();
+            format!(",\"adaptive_step_stages_ns\":{{{}}}", entries.join(","))
+        });
         writeln!(
             out,
-            "{{\"robot\":{},\"dof\":{},\"results\":{{{}}},\"max_control_rate_hz\":{}}}",
+            "{{\"robot\":{},\"dof\":{},\"results\":{{{}}},\"max_control_rate_hz\":{}{}}}",
             Value::String(workload.name().to_string()),
             workload.dof(),
             results.join(","),
-            json_number(rate)
+            json_number(rate),
+            stages
         )
         .map_err(CliError::Write)?;
     } else {
@@ -108,6 +130,16 @@ pub fn run(args: &BenchArgs) -> Result<(), CliError> {
         text.push_str(&format!(
             "\nlargest control rate with a 50 % margin: {rate:.0} Hz (the adaptive step's p90 is half the period)\n"
         ));
+        if let Some(stages) = stages {
+            text.push_str(&format!(
+                "\nthe adaptive step ({:.1} ns) by stage:\n",
+                adaptive.median_ns
+            ));
+            for (key, ns) in stages.entries() {
+                let share = 100.0 * ns / adaptive.median_ns;
+                text.push_str(&format!("  {key:<26}{ns:>10.1} ns{share:>7.1} %\n"));
+            }
+        }
         out.write_all(text.as_bytes()).map_err(CliError::Write)?;
     }
     Ok(())

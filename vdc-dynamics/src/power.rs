@@ -759,6 +759,11 @@ impl StabilityMonitor {
     /// turns with the body). Zero where the controller compensates the plant's gravity.
     fn gravity_folds(&mut self, controller: &VdcController, truth: &PlantTruth<'_>) {
         let difference = controller.robot().gravity() - truth.robot.gravity();
+        if difference == nalgebra::Vector3::zeros() {
+            // The same gravity: every fold is zero, as the carried zero would be.
+            self.folds.fill(SpatialVector::zeros());
+            return;
+        }
         let root = truth.root_rotation.transpose() * difference;
         self.folds[0] = spatial(&root, &nalgebra::Vector3::zeros());
         let snap = controller.snapshot();
