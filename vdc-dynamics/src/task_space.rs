@@ -141,6 +141,8 @@ pub struct Task {
     trajectory: Box<dyn TaskTrajectory>,
     settings: TaskSettings,
     rest: Vec<f64>,
+    /// Whether [`Task::set_rest`] chose the rest configuration (else the start is taken).
+    rest_given: bool,
     status: TaskStatus,
     chain: ChainBuffers,
 }
@@ -221,6 +223,7 @@ impl Task {
             name: name.to_string(),
             frame: index,
             rest: vec![0.0; k],
+            rest_given: false,
             chain: ChainBuffers::new(k),
             joints,
             trajectory,
@@ -255,7 +258,8 @@ impl Task {
     }
 
     /// The rest configuration of the chain's joints (in [`Task::joints`] order) the posture term pulls
-    /// toward; the start configuration unless set.
+    /// toward; the start configuration unless set by [`Task::set_rest`] (before or after the task is
+    /// added to a controller).
     pub fn rest(&self) -> &[f64] {
         &self.rest
     }
@@ -272,16 +276,19 @@ impl Task {
             });
         }
         self.rest.copy_from_slice(rest);
+        self.rest_given = true;
         Ok(())
     }
 
     /// Anchors the task at the start `q0` (model order): the trajectory is told the frame's pose, and
-    /// the rest configuration becomes the chain's start.
+    /// the rest configuration becomes the chain's start unless one was given.
     pub(crate) fn start(&mut self, model: &Model, kinematics: &KinematicsWorkspace, q0: &[f64]) {
         let pose = kinematics.frame_pose(model, self.frame).unwrap_or_default();
         self.trajectory.start_at(&pose);
-        for (r, &j) in self.rest.iter_mut().zip(&self.joints) {
-            *r = q0[j];
+        if !self.rest_given {
+            for (r, &j) in self.rest.iter_mut().zip(&self.joints) {
+                *r = q0[j];
+            }
         }
         self.status.pose = pose;
         self.status.desired = self.trajectory.evaluate(0.0);

@@ -181,7 +181,7 @@ fn undamped_square_chain_reproduces_the_required_twist() {
     let tool = model.frame_index("tool").unwrap();
     ws.frame_jacobian(&model, tool, JacobianFrame::WorldAligned, &mut jac)
         .unwrap();
-    let twist = jac * nalgebra::DVector::from_column_slice(&c.snapshot().qd_r);
+    let twist = &jac * nalgebra::DVector::from_column_slice(&c.snapshot().qd_r);
     let d = status.desired;
     let lambda = TaskSettings::default().lambda;
     let v = d.velocity + status.position_error * lambda;
@@ -198,7 +198,125 @@ fn undamped_square_chain_reproduces_the_required_twist() {
     let turned = Rotation3::new(status.orientation_error).into_inner() * pose.rotation;
     assert!((turned - d.rotation).amax() < 1e-14);
     assert!(status.orientation_error.norm() > 1e-3);
-    assert!(status.manipulability > 0.0);
+    // sqrt(det(J Jᵀ)) = |det J| for a square J: the product of the singular values.
+    let square = nalgebra::Matrix6::from_iterator(jac.iter().copied());
+    let expected = square.determinant().abs();
+    assert!(
+        (status.manipulability - expected).abs() <= 1e-10 * expected && expected > 1e-4,
+        "{} vs {expected}",
+        status.manipulability
+    );
+}
+
+/// On a redundant chain the required rates are the least-squares solution of the required twist plus the
+/// posture term in the null space: `q̇_r = J⁺ w + (I − J⁺ J) k_n (q_rest − q)`, with `J⁺ = Jᵀ (J Jᵀ)⁻¹`
+/// computed here from the frame Jacobian (undamped, far from a singularity). A rest configuration set
+/// on the task before it is added is the one the posture term pulls toward.
+#[test]
+fn on_a_redundant_chain_the_posture_term_moves_the_null_space_alone() {
+    let model = chain(7);
+    let q0 = &Q0[..7];
+    let settings = TaskSettings {
+        posture_gain: 2.5,
+        ..TaskSettings::default()
+    };
+    let n = model.dof();
+    let hold: Vec<Box<dyn JointTrajectory>> = (0..n)
+        .map(|_| Box::new(ConstantTrajectory(0.0)) as Box<dyn JointTrajectory>)
+        .collect();
+    let mut gains = ControllerSettings::uniform(n, JointGains::default());
+    gains.adaptive = false;
+    let mut c = VdcController::new(Robot::new(model.clone()), gains, hold).unwrap();
+    let pose = PoseTrajectory::from_formulas(["0.05*sin(2*t)", "0.02*t", "-0.03*t"], None)
+        .unwrap()
+        .relative(true);
+    let mut task = Task::new(&model, "tool", "tool", Box::new(pose), settings).unwrap();
+    let rest = [0.5, -0.2, 0.0, 0.4, 0.1, -0.3, 0.8];
+    task.set_rest(&rest).unwrap();
+    c.add_task(task, q0).unwrap();
+    assert_eq!(c.tasks()[0].rest(), &rest);
+    let (q, qd) = path(q0, 0.6);
+    let mut tau = [0.0; 7];
+    c.step(0.6, &q, &qd, &mut tau).unwrap();
+    let status = *c.tasks()[0].status();
+    assert_eq!(status.damping, 0.0);
+    let mut ws = KinematicsWorkspace::new(&model);
+    ws.update(&model, &q).unwrap();
+    let mut jac = Matrix6xX::zeros(7);
+    let tool = model.frame_index("tool").unwrap();
+    ws.frame_jacobian(&model, tool, JacobianFrame::WorldAligned, &mut jac)
+        .unwrap();
+    let d = status.desired;
+    let lambda = TaskSettings::default().lambda;
+    let v = d.velocity + status.position_error * lambda;
+    let w = d.angular_velocity + status.orientation_error * lambda;
+    let twist = Vector6::new(v.x, v.y, v.z, w.x, w.y, w.z);
+    let pinv = jac.transpose() * (&jac * jac.transpose()).try_inverse().unwrap();
+    let z = nalgebra::DVector::from_iterator(7, (0..7).map(|j| 2.5 * (rest[j] - q[j])));
+    let null = nalgebra::DMatrix::identity(7, 7) - &pinv * &jac;
+    let expected = &pinv * twist + &null * &z;
+    let qd_r = nalgebra::DVector::from_column_slice(&c.snapshot().qd_r);
+    let gap = (&qd_r - &expected).amax();
+    eprintln!("q̇_r − (J⁺ w + N z): {gap:e}");
+    // Measured 1.2e-14 (a 6 × 6 solve of a well-conditioned J Jᵀ and the pseudo-inverse formed here);
+    // tolerance 4e-14.
+    assert!(gap < 4e-14, "gap {gap:e}");
+    // The posture term is not idle here: it moves the rates by more than round-off.
+    assert!((&null * &z).amax() > 0.05, "{}", (&null * &z).amax());
+}
+
+/// The rows a task follows, its name, frame and settings as given, and the rest configuration's checks.
+#[test]
+fn a_task_keeps_what_it_was_given() {
+    let all = TaskSettings::default();
+    assert_eq!(all.rows(), [true; 6]);
+    assert!(all.follows_orientation());
+    let position = TaskSettings {
+        orientation: false,
+        ..TaskSettings::default()
+    };
+    assert_eq!(position.rows(), [true, true, true, false, false, false]);
+    assert!(!position.follows_orientation());
+    let some = TaskSettings {
+        axes: [false, true, false, false, false, true],
+        ..TaskSettings::default()
+    };
+    assert_eq!(some.rows(), [false, true, false, false, false, true]);
+    assert!(some.follows_orientation());
+    let flat = TaskSettings {
+        axes: [true, true, false, false, false, false],
+        ..TaskSettings::default()
+    };
+    assert!(!flat.follows_orientation());
+    let model = chain(4);
+    let hold = PoseTrajectory::from_formulas(["0", "0", "0"], None).unwrap();
+    let settings = TaskSettings {
+        lambda: 7.0,
+        posture_gain: 0.3,
+        ..TaskSettings::default()
+    };
+    let mut task = Task::new(&model, "grip", "l3", Box::new(hold), settings).unwrap();
+    assert_eq!(task.name(), "grip");
+    assert_eq!(task.frame(), model.frame_index("l3").unwrap());
+    assert_ne!(task.frame(), model.frame_index("tool").unwrap());
+    assert_eq!(task.joints(), &[0, 1, 2]);
+    assert_eq!(
+        (task.settings().lambda, task.settings().posture_gain),
+        (7.0, 0.3)
+    );
+    for (bad, shown) in [
+        (vec![0.1, 0.2], "[0.1, 0.2]"),
+        (vec![0.1, f64::NAN, 0.3], "NaN"),
+    ] {
+        let err = task.set_rest(&bad).unwrap_err().to_string();
+        assert!(
+            err.starts_with("task 'grip': rest configuration") && err.contains(shown),
+            "{err}"
+        );
+    }
+    assert_eq!(task.rest(), &[0.0; 3]);
+    task.set_rest(&[0.1, 0.2, 0.3]).unwrap();
+    assert_eq!(task.rest(), &[0.1, 0.2, 0.3]);
 }
 
 /// `x`, `z` and the rotation about `y`: three rows of the six.
