@@ -655,3 +655,52 @@ impl TaskSpace {
         Ok(())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `J_l(φ) = I + (1 − cos θ)/θ² [φ]× + (θ − sin θ)/θ³ [φ]×²`, the left Jacobian of SO(3), written out
+    /// (its coefficients by their series `1/2 − θ²/24` and `1/6 − θ²/120` below θ = 1e-2).
+    fn left_jacobian(phi: &Vector3<f64>) -> Matrix3<f64> {
+        let theta = phi.norm();
+        let k = phi.cross_matrix();
+        let (a, b) = if theta < 1e-2 {
+            (
+                0.5 - theta * theta / 24.0,
+                1.0 / 6.0 - theta * theta / 120.0,
+            )
+        } else {
+            (
+                (1.0 - theta.cos()) / (theta * theta),
+                (theta - theta.sin()) / (theta * theta * theta),
+            )
+        };
+        Matrix3::identity() + k * a + k * k * b
+    }
+
+    /// The inverse left Jacobian undoes the left Jacobian, in the closed form (θ from 1e-3 to 3) and in
+    /// its series (θ below 1e-4), where the correction `c φ × (φ × ψ)` is what distinguishes it from
+    /// `ψ − ½ φ × ψ` alone.
+    #[test]
+    fn the_inverse_left_jacobian_inverts_the_left_jacobian() {
+        let direction = Vector3::new(0.3, -0.8, 0.52).normalize();
+        let psi = Vector3::new(0.7, 0.2, -1.1);
+        for theta in [5e-5, 1e-3, 0.3, 1.2, 2.5, 3.0] {
+            let phi = direction * theta;
+            let back = left_jacobian(&phi) * inverse_left_jacobian(&phi, &psi);
+            let gap = (back - psi).amax();
+            eprintln!("θ = {theta}: {gap:e}");
+            // Measured: 5.0e-16 at most (θ = 3).
+            assert!(gap < 2e-15, "θ = {theta}: {gap:e}");
+            if theta > 0.1 {
+                // The second-order term matters here: leaving it out is off by 7.2e-3 at θ = 0.3 and by
+                // up to 0.50 at θ = 3 (measured).
+                let first_order = psi - phi.cross(&psi) * 0.5;
+                let off = (left_jacobian(&phi) * first_order - psi).amax();
+                eprintln!("  without the second-order term: {off:e}");
+                assert!(off > 3e-3, "θ = {theta}: {off:e}");
+            }
+        }
+    }
+}
