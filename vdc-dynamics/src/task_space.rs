@@ -686,6 +686,8 @@ mod tests {
     fn the_inverse_left_jacobian_inverts_the_left_jacobian() {
         let direction = Vector3::new(0.3, -0.8, 0.52).normalize();
         let psi = Vector3::new(0.7, 0.2, -1.1);
+        // At rest (θ = 0) the series gives J_l⁻¹ = I; the closed form would divide by zero.
+        assert_eq!(inverse_left_jacobian(&Vector3::zeros(), &psi), psi);
         for theta in [5e-5, 1e-3, 0.3, 1.2, 2.5, 3.0] {
             let phi = direction * theta;
             let back = left_jacobian(&phi) * inverse_left_jacobian(&phi, &psi);

@@ -427,6 +427,42 @@ fn bad_tasks_are_errors_naming_them() {
             .starts_with("task 't': singular_threshold: 1.5 is out of range"),
         "{err}"
     );
+    // The ends of each range: λ and the threshold open at 0, the threshold open at 1; no damping and
+    // no posture term are allowed.
+    for (key, bad) in [
+        (
+            "lambda",
+            TaskSettings {
+                lambda: 0.0,
+                ..TaskSettings::default()
+            },
+        ),
+        (
+            "singular_threshold",
+            TaskSettings {
+                singular_threshold: 0.0,
+                ..TaskSettings::default()
+            },
+        ),
+        (
+            "singular_threshold",
+            TaskSettings {
+                singular_threshold: 1.0,
+                ..TaskSettings::default()
+            },
+        ),
+    ] {
+        let err = Task::new(&model, "t", "tool", Box::new(hold()), bad)
+            .unwrap_err()
+            .to_string();
+        assert!(err.starts_with(&format!("task 't': {key}: ")), "{err}");
+    }
+    let free = TaskSettings {
+        max_damping: 0.0,
+        posture_gain: 0.0,
+        ..TaskSettings::default()
+    };
+    assert!(Task::new(&model, "t", "tool", Box::new(hold()), free).is_ok());
     let mut c = controller(&model, TaskSettings::default(), &Q0[..4]);
     let second = Task::new(
         &model,
@@ -444,4 +480,46 @@ fn bad_tasks_are_errors_naming_them() {
     assert_eq!(c.tasks().len(), 1);
     assert_eq!(c.tasks()[0].joints(), &[0, 1, 2, 3]);
     assert_eq!(c.tasks()[0].rest(), &Q0[..4]);
+    // Two arms of a torso: a second task of the same name is refused even on joints of its own.
+    let rod = || Inertial::solid_cylinder(1.0, [0.0, 0.0, 0.1], 0.03, 0.2);
+    let arms = RobotBuilder::new("two")
+        .link("torso")
+        .body("left", rod())
+        .body("right", rod())
+        .revolute(
+            "jl",
+            "torso",
+            "left",
+            JointSpec::new().axis([0.0, 1.0, 0.0]),
+        )
+        .revolute(
+            "jr",
+            "torso",
+            "right",
+            JointSpec::new().xyz([0.0, 0.3, 0.0]),
+        )
+        .build()
+        .unwrap();
+    let hold2: Vec<Box<dyn JointTrajectory>> = vec![
+        Box::new(ConstantTrajectory(0.0)),
+        Box::new(ConstantTrajectory(0.0)),
+    ];
+    let gains = ControllerSettings::uniform(2, JointGains::default());
+    let mut c = VdcController::new(Robot::new(arms.clone()), gains, hold2).unwrap();
+    let axes = [true, false, false, false, false, false];
+    let one_row = || TaskSettings {
+        axes,
+        ..TaskSettings::default()
+    };
+    let left = Task::new(&arms, "hand", "left", Box::new(hold()), one_row()).unwrap();
+    c.add_task(left, &[0.0, 0.0]).unwrap();
+    let right = Task::new(&arms, "hand", "right", Box::new(hold()), one_row()).unwrap();
+    let err = c.add_task(right, &[0.0, 0.0]).unwrap_err();
+    assert_eq!(
+        err.to_string(),
+        "task 'hand': a task named 'hand' exists already"
+    );
+    let other = Task::new(&arms, "other", "right", Box::new(hold()), one_row()).unwrap();
+    c.add_task(other, &[0.0, 0.0]).unwrap();
+    assert_eq!(c.tasks().len(), 2);
 }
