@@ -397,6 +397,10 @@ impl VdcController {
     ///
     /// The adaptation integrates over the time since the previous step, so steps must come in increasing
     /// time. A non-finite measurement or desired value is an error, never a non-finite torque.
+    ///
+    /// The stages, in order: the P-function update over the period since the last step, the required
+    /// joint rates `q̇_r`, `q̈_r` (trajectories, then tasks), the forward pass with every body's required
+    /// net force and the backward pass to the joints, then the joint law.
     pub fn step(
         &mut self,
         t: f64,
@@ -404,7 +408,21 @@ impl VdcController {
         qd: &[f64],
         tau: &mut [f64],
     ) -> Result<(), DynamicsError> {
-        let n = self.robot.dof();
+        self.check_measurement(t, q, qd, tau)?;
+        self.adapt(t);
+        self.required_rates(t, q, qd)?;
+        self.required_forces(t, q, qd)?;
+        self.joint_law(qd, tau)
+    }
+
+    /// Refuses a non-finite time or measurement and an output of the wrong length.
+    fn check_measurement(
+        &self,
+        t: f64,
+        q: &[f64],
+        qd: &[f64],
+        tau: &[f64],
+    ) -> Result<(), DynamicsError> {
         if !t.is_finite() {
             return Err(DynamicsError::InvalidParameter {
                 what: "time".to_string(),
@@ -413,6 +431,7 @@ impl VdcController {
         }
         check_joint_values(&self.robot, "q", q)?;
         check_joint_values(&self.robot, "qd", qd)?;
+        let n = self.robot.dof();
         if tau.len() != n {
             return Err(DynamicsError::WrongLength {
                 what: "tau",
@@ -420,7 +439,12 @@ impl VdcController {
                 found: tau.len(),
             });
         }
-        // The P-function update for the interval since the last step, driven by that step's s.
+        Ok(())
+    }
+
+    /// The P-function update for the interval since the last step, driven by that step's `s`:
+    /// `θ̂ ← P(θ̂ + ρ s Δt)`.
+    fn adapt(&mut self, t: f64) {
         if let Some(last) = self.last_time
             && self.settings.adaptive
         {
@@ -433,7 +457,11 @@ impl VdcController {
             }
         }
         self.last_time = Some(t);
+    }
 
+    /// `q̇_r = q̇_d + λ (q_d − q)` and `q̈_r = q̈_d + λ (q̇_d − q̇)` of every joint from its trajectory, then
+    /// those of the task-driven joints from each frame's required twist.
+    fn required_rates(&mut self, t: f64, q: &[f64], qd: &[f64]) -> Result<(), DynamicsError> {
         let model = self.robot.model();
         let snap = &mut self.snapshot;
         snap.time = t;
@@ -470,7 +498,16 @@ impl VdcController {
             qdd_r: &mut snap.qdd_r,
             desired: &mut snap.desired,
         };
-        self.tasks.step(model, t, qd, outputs)?;
+        self.tasks.step(model, t, qd, outputs)
+    }
+
+    /// The forward pass — placements, measured `V`, required `V_r` and `d/dt V_r`, each body's required net
+    /// force and its adaptation signal — and the backward pass of the required forces to the joints; a
+    /// free-flying base's wrench command.
+    fn required_forces(&mut self, t: f64, q: &[f64], qd: &[f64]) -> Result<(), DynamicsError> {
+        let root = self.required_root(t)?;
+        let model = self.robot.model();
+        let snap = &mut self.snapshot;
         // Known external wrenches (a measured contact force, a payload the controller is told about): the
         // environment is a driven subsystem at a cut of the body, and the driven cut of the body has to
         // supply that much less — they enter between the two passes.
@@ -484,20 +521,6 @@ impl VdcController {
         // net force F*_r = Y θ̂ + K (V_r - V) - F_known with its adaptation signal s = Yᵀ (V_r - V).
         let layout = self.layout;
         let theta = &self.parameters.estimate;
-        let root = match (&self.base_motion, self.free_flying.as_deref_mut()) {
-            (Some(m), Some(base)) => {
-                let up = -(m.pose.rotation.transpose() * self.robot.gravity());
-                base.required_root(t, &m.pose, &m.velocity, &up)?
-            }
-            (None, Some(_)) => {
-                return Err(DynamicsError::InvalidParameter {
-                    what: "free-flying base".to_string(),
-                    message: "its measured pose and velocity must be set before every step"
-                        .to_string(),
-                });
-            }
-            (motion, None) => root_motion(&self.robot, motion),
-        };
         let base = self.free_flying.as_deref_mut().map(|b| BaseBlock {
             k: &b.gains.k_body,
             estimate: &b.estimates.estimate,
@@ -546,6 +569,33 @@ impl VdcController {
             }
         }
 
+        Ok(())
+    }
+
+    /// The root's required motion, gravity folded in: at rest for a fixed base, the measured motion for a
+    /// free-floating one, from the pose error for a free-flying one (whose measurement must be set).
+    fn required_root(&mut self, t: f64) -> Result<Root, DynamicsError> {
+        match (&self.base_motion, self.free_flying.as_deref_mut()) {
+            (Some(m), Some(base)) => {
+                let up = -(m.pose.rotation.transpose() * self.robot.gravity());
+                base.required_root(t, &m.pose, &m.velocity, &up)
+            }
+            (None, Some(_)) => Err(DynamicsError::InvalidParameter {
+                what: "free-flying base".to_string(),
+                message: "its measured pose and velocity must be set before every step".to_string(),
+            }),
+            (motion, None) => Ok(root_motion(&self.robot, motion)),
+        }
+    }
+
+    /// The joint (actuator) law `τ = Y_a θ̂_a + k_a (q̇_r − q̇) + Sᵀ F_r` and its adaptation signal
+    /// `Y_aᵀ (q̇_r − q̇)`; a non-finite torque is an error naming its joint.
+    fn joint_law(&mut self, qd: &[f64], tau: &mut [f64]) -> Result<(), DynamicsError> {
+        let model = self.robot.model();
+        let n = self.robot.dof();
+        let layout = self.layout;
+        let theta = &self.parameters.estimate;
+        let snap = &mut self.snapshot;
         // Joint (actuator) control and its adaptation signal.
         let adaptive = self.settings.adaptive;
         for j in 0..n {
