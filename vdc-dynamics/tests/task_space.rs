@@ -9,7 +9,7 @@
 //! - bad tasks are errors naming the task, the joint or the setting.
 
 use nalgebra::{Matrix6xX, Rotation3, Vector6};
-use vdc_dynamics::task_space::{Task, TaskSettings};
+use vdc_dynamics::task_space::{Task, TaskSettings, TaskStatus};
 use vdc_dynamics::trajectory::{ConstantTrajectory, PoseTrajectory};
 use vdc_dynamics::{ControllerSettings, JointGains, JointTrajectory, Robot, VdcController};
 use vdc_graph::{Inertial, JacobianFrame, JointSpec, KinematicsWorkspace, Model, RobotBuilder};
@@ -54,15 +54,20 @@ fn chain(joints: usize) -> Model {
         .unwrap()
 }
 
-/// A controller on `model` (not adaptive: a step changes nothing) with one task on the tool.
-fn controller(model: &Model, settings: TaskSettings, q0: &[f64]) -> VdcController {
+/// A controller on `model` that does not adapt (a step changes nothing), every joint held at 0, no task.
+fn bare_controller(model: &Model) -> VdcController {
     let n = model.dof();
     let hold: Vec<Box<dyn JointTrajectory>> = (0..n)
         .map(|_| Box::new(ConstantTrajectory(0.0)) as Box<dyn JointTrajectory>)
         .collect();
     let mut gains = ControllerSettings::uniform(n, JointGains::default());
     gains.adaptive = false;
-    let mut c = VdcController::new(Robot::new(model.clone()), gains, hold).unwrap();
+    VdcController::new(Robot::new(model.clone()), gains, hold).unwrap()
+}
+
+/// [`bare_controller`] with one task on the tool.
+fn controller(model: &Model, settings: TaskSettings, q0: &[f64]) -> VdcController {
+    let mut c = bare_controller(model);
     let rpy = settings.orientation.then_some([
         "0.3*sin(1.3*t)",
         "0.2*t - 0.1*t^2",
@@ -113,6 +118,26 @@ fn worst_derivative_error(model: &Model, settings: TaskSettings, q0: &[f64]) -> 
     }
     eprintln!("q̈_r against differences: worst {worst:e} of up to {largest:e}");
     (worst, largest)
+}
+
+/// The world-aligned Jacobian of the tool frame at `q`, with the kinematics it was read from.
+fn tool_jacobian(model: &Model, q: &[f64]) -> (KinematicsWorkspace, Matrix6xX<f64>) {
+    let mut ws = KinematicsWorkspace::new(model);
+    ws.update(model, q).unwrap();
+    let mut jac = Matrix6xX::zeros(model.dof());
+    let tool = model.frame_index("tool").unwrap();
+    ws.frame_jacobian(model, tool, JacobianFrame::WorldAligned, &mut jac)
+        .unwrap();
+    (ws, jac)
+}
+
+/// The required twist `[v_d + λ e_p; ω_d + λ e_o]` of a task's last step, with the default `λ`.
+fn required_twist(status: &TaskStatus) -> Vector6<f64> {
+    let d = status.desired;
+    let lambda = TaskSettings::default().lambda;
+    let v = d.velocity + status.position_error * lambda;
+    let w = d.angular_velocity + status.orientation_error * lambda;
+    Vector6::new(v.x, v.y, v.z, w.x, w.y, w.z)
 }
 
 const Q0: [f64; 7] = [0.2, -0.5, 0.1, 0.9, -0.4, 0.6, 0.3];
@@ -175,18 +200,11 @@ fn undamped_square_chain_reproduces_the_required_twist() {
         status.damping, 0.0,
         "the test's configuration is far from singular"
     );
-    let mut ws = KinematicsWorkspace::new(&model);
-    ws.update(&model, &q).unwrap();
-    let mut jac = Matrix6xX::zeros(6);
+    let (ws, jac) = tool_jacobian(&model, &q);
     let tool = model.frame_index("tool").unwrap();
-    ws.frame_jacobian(&model, tool, JacobianFrame::WorldAligned, &mut jac)
-        .unwrap();
     let twist = &jac * nalgebra::DVector::from_column_slice(&c.snapshot().qd_r);
     let d = status.desired;
-    let lambda = TaskSettings::default().lambda;
-    let v = d.velocity + status.position_error * lambda;
-    let w = d.angular_velocity + status.orientation_error * lambda;
-    let expected = Vector6::new(v.x, v.y, v.z, w.x, w.y, w.z);
+    let expected = required_twist(&status);
     let gap = (Vector6::from_iterator(twist.iter().copied()) - expected).amax();
     eprintln!("J q̇_r − w: {gap:e}");
     // A 6 × 6 solve of a well-conditioned J Jᵀ: round-off. Measured 2.3e-14; tolerance 7e-14.
@@ -220,13 +238,7 @@ fn on_a_redundant_chain_the_posture_term_moves_the_null_space_alone() {
         posture_gain: 2.5,
         ..TaskSettings::default()
     };
-    let n = model.dof();
-    let hold: Vec<Box<dyn JointTrajectory>> = (0..n)
-        .map(|_| Box::new(ConstantTrajectory(0.0)) as Box<dyn JointTrajectory>)
-        .collect();
-    let mut gains = ControllerSettings::uniform(n, JointGains::default());
-    gains.adaptive = false;
-    let mut c = VdcController::new(Robot::new(model.clone()), gains, hold).unwrap();
+    let mut c = bare_controller(&model);
     let pose = PoseTrajectory::from_formulas(["0.05*sin(2*t)", "0.02*t", "-0.03*t"], None)
         .unwrap()
         .relative(true);
@@ -240,17 +252,8 @@ fn on_a_redundant_chain_the_posture_term_moves_the_null_space_alone() {
     c.step(0.6, &q, &qd, &mut tau).unwrap();
     let status = *c.tasks()[0].status();
     assert_eq!(status.damping, 0.0);
-    let mut ws = KinematicsWorkspace::new(&model);
-    ws.update(&model, &q).unwrap();
-    let mut jac = Matrix6xX::zeros(7);
-    let tool = model.frame_index("tool").unwrap();
-    ws.frame_jacobian(&model, tool, JacobianFrame::WorldAligned, &mut jac)
-        .unwrap();
-    let d = status.desired;
-    let lambda = TaskSettings::default().lambda;
-    let v = d.velocity + status.position_error * lambda;
-    let w = d.angular_velocity + status.orientation_error * lambda;
-    let twist = Vector6::new(v.x, v.y, v.z, w.x, w.y, w.z);
+    let (_, jac) = tool_jacobian(&model, &q);
+    let twist = required_twist(&status);
     let pinv = jac.transpose() * (&jac * jac.transpose()).try_inverse().unwrap();
     let z = nalgebra::DVector::from_iterator(7, (0..7).map(|j| 2.5 * (rest[j] - q[j])));
     let null = nalgebra::DMatrix::identity(7, 7) - &pinv * &jac;

@@ -408,30 +408,28 @@ fn operations_with_a_constant_give_the_general_rule_s_numbers() {
     for a in operands {
         for c in [3.0, -0.25, 2.0, 0.5] {
             for op in ops {
-                let general = Jet::binary(op, a, Jet::constant(c));
-                let special = a.with_right_constant(op, c);
-                for (x, y) in [
-                    (special.value, general.value),
-                    (special.first, general.first),
-                    (special.second, general.second),
-                ] {
-                    assert!(
-                        x == y || (x.is_nan() && y.is_nan()),
-                        "{a:?} {op:?} {c}: {special:?} vs {general:?}"
-                    );
-                }
-                let general = Jet::binary(op, Jet::constant(c), a);
-                let special = a.with_left_constant(c, op);
-                for (x, y) in [
-                    (special.value, general.value),
-                    (special.first, general.first),
-                    (special.second, general.second),
-                ] {
-                    assert!(
-                        x == y || (x.is_nan() && y.is_nan()),
-                        "{c} {op:?} {a:?}: {special:?} vs {general:?}"
-                    );
-                }
+                let same = |special: Jet, general: Jet, what: &str| {
+                    for (x, y) in [
+                        (special.value, general.value),
+                        (special.first, general.first),
+                        (special.second, general.second),
+                    ] {
+                        assert!(
+                            x == y || (x.is_nan() && y.is_nan()),
+                            "{what}: {special:?} vs {general:?}"
+                        );
+                    }
+                };
+                same(
+                    a.with_right_constant(op, c),
+                    Jet::binary(op, a, Jet::constant(c)),
+                    &format!("{a:?} {op:?} {c}"),
+                );
+                same(
+                    a.with_left_constant(c, op),
+                    Jet::binary(op, Jet::constant(c), a),
+                    &format!("{c} {op:?} {a:?}"),
+                );
                 compared += 2;
             }
         }
