@@ -73,10 +73,45 @@ pub fn run(args: &BenchArgs) -> Result<(), CliError> {
             Operation::STAGES.map(|op| timing(op).median_ns),
         )
     });
-    let stdout = std::io::stdout();
-    let mut out = stdout.lock();
-    if args.json {
-        // Written by hand to keep the keys in the documented order.
+    let report = Report {
+        workload: &workload,
+        args,
+        timings: &timings,
+        adaptive,
+        rate,
+        stages,
+    };
+    let text = if args.json {
+        report.json()
+    } else {
+        report.table()
+    };
+    std::io::stdout()
+        .lock()
+        .write_all(text.as_bytes())
+        .map_err(CliError::Write)
+}
+
+/// What one `vdc bench` measured, to print.
+struct Report<'a> {
+    workload: &'a Workload,
+    args: &'a BenchArgs,
+    timings: &'a [(Operation, Timing)],
+    adaptive: Timing,
+    rate: f64,
+    stages: Option<Stages>,
+}
+
+impl Report<'_> {
+    /// One JSON document, written by hand to keep the keys in the documented order.
+    fn json(&self) -> String {
+        let Report {
+            workload,
+            timings,
+            rate,
+            stages,
+            ..
+        } = self;
         let results: Vec<String> = timings
             .iter()
             .map(|(op, t)| {
@@ -95,17 +130,26 @@ pub fn run(args: &BenchArgs) -> Result<(), CliError> {
                 .collect();
             format!(",\"adaptive_step_stages_ns\":{{{}}}", entries.join(","))
         });
-        writeln!(
-            out,
-            "{{\"robot\":{},\"dof\":{},\"results\":{{{}}},\"max_control_rate_hz\":{}{}}}",
+        format!(
+            "{{\"robot\":{},\"dof\":{},\"results\":{{{}}},\"max_control_rate_hz\":{}{}}}\n",
             Value::String(workload.name().to_string()),
             workload.dof(),
             results.join(","),
-            json_number(rate),
+            json_number(*rate),
             stages
         )
-        .map_err(CliError::Write)?;
-    } else {
+    }
+
+    /// The table for a terminal.
+    fn table(&self) -> String {
+        let Report {
+            workload,
+            args,
+            timings,
+            adaptive,
+            rate,
+            stages,
+        } = self;
         let mut text = format!(
             "{}: {} joints, {} random states (seed {}), {} s per operation\n\n{:<24}{:>12}{:>12}{:>12}\n",
             workload.name(),
@@ -118,7 +162,7 @@ pub fn run(args: &BenchArgs) -> Result<(), CliError> {
             "p10 ns",
             "p90 ns"
         );
-        for (op, t) in &timings {
+        for (op, t) in timings.iter() {
             text.push_str(&format!(
                 "{:<24}{:>12.1}{:>12.1}{:>12.1}\n",
                 op.key(),
@@ -140,9 +184,8 @@ pub fn run(args: &BenchArgs) -> Result<(), CliError> {
                 text.push_str(&format!("  {key:<26}{ns:>10.1} ns{share:>7.1} %\n"));
             }
         }
-        out.write_all(text.as_bytes()).map_err(CliError::Write)?;
+        text
     }
-    Ok(())
 }
 
 #[cfg(test)]
