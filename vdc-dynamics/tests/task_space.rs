@@ -219,8 +219,14 @@ fn undamped_square_chain_reproduces_the_required_twist() {
     // sqrt(det(J Jᵀ)) = |det J| for a square J: the product of the singular values.
     let square = nalgebra::Matrix6::from_iterator(jac.iter().copied());
     let expected = square.determinant().abs();
+    let relative = (status.manipulability - expected).abs() / expected;
+    eprintln!(
+        "manipulability {} vs |det J| {expected}: {relative:e}",
+        status.manipulability
+    );
+    // Measured 1.2e-15 relative (the eigenvalues of J Jᵀ against an LU determinant); tolerance 4e-15.
     assert!(
-        (status.manipulability - expected).abs() <= 1e-10 * expected && expected > 1e-4,
+        relative <= 4e-15 && expected > 1e-4,
         "{} vs {expected}",
         status.manipulability
     );
