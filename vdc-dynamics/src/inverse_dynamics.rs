@@ -372,6 +372,7 @@ mod tests {
         }
         // The secant slope f(q̇)/q̇, written out: b + k_c tanh(q̇/ε)/q̇, k_c/ε + b at rest, and b alone for
         // the exact sign law; over the same speeds, from rest through the saturated range.
+        let mut worst: f64 = 0.0;
         for i in -400..=400 {
             let qd = i as f64 * 0.0013;
             let expected = if qd == 0.0 {
@@ -380,8 +381,11 @@ mod tests {
                 actuator.viscous + actuator.coulomb * (qd / actuator.coulomb_smoothing).tanh() / qd
             };
             let slope = friction_slope(&actuator, qd);
+            worst = worst.max((slope - expected).abs() / expected);
+            // Measured: 3.8e-16 relative at most (the same law, associated differently, and the
+            // saturated branch's 1/|x| for tanh(x)/x); tolerance 1e-15.
             assert!(
-                (slope - expected).abs() <= 1e-12 * expected,
+                (slope - expected).abs() <= 1e-15 * expected,
                 "{qd}: {slope} vs {expected}"
             );
             assert_eq!(friction_slope(&exact, qd), exact.viscous, "{qd}");
@@ -390,6 +394,7 @@ mod tests {
                 (friction(&actuator, qd), slope)
             );
         }
+        eprintln!("secant slope against the law written out: {worst:e}");
         assert!(all_finite(&[1.0, -2.0, 0.0, 3.0, 4.0]));
         assert!(!all_finite(&[1.0, -2.0, 0.0, 3.0, f64::NAN]));
         assert!(!all_finite(&[f64::INFINITY]));
